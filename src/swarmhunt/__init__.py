@@ -1,0 +1,32 @@
+"""swarmhunt: swarm robots hunting a moving prey with the simplified virtual-force model.
+
+Importing the package defines names only; the engine (Numba) and plotting (matplotlib) load
+on first use.
+"""
+
+from importlib.metadata import PackageNotFoundError, version as _version
+
+try:
+    __version__ = _version("swarmhunt")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0.0.0+unknown"
+
+__all__ = ["Params", "Run", "Scenario", "ScenarioError", "load_run", "load_scenario",
+           "simulate", "__version__"]
+
+_LAZY = {
+    "Params": "params", "Scenario": "scenario", "ScenarioError": "scenario",
+    "load_scenario": "scenario", "simulate": "run", "Run": "run", "load_run": "run",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        from importlib import import_module
+
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'swarmhunt' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_LAZY))

@@ -1,0 +1,201 @@
+"""The stepping engine: one world's state as arrays and the compiled period loop (Fig 4).
+
+A period k reads top to bottom: sense (two nearest objects, Sec 3.1) → record and test
+termination (Fig 4, absolute values) → decide (prey: eqs 6-7; robots: Fig 3 or eq 14) →
+plan and move (eqs 12-16, closed form) → measure the period's exact minimum robot distance.
+See ``docs/architecture.md`` for the state layout and how batches of worlds reuse it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .barriers import FB_MODE, N_FB
+from .forces import dagl
+from .motion import min_distance_in_period, pose_at, plan_period, travel
+from .params import (
+    P_GAMMA, P_HUNTING_RADIUS, P_NEIGHBOUR_TOLERANCE, P_PERCEIVE_PREY_VELOCITY,
+    P_RADIUS_TOLERANCE, P_ROBOT_MAX_ACCEL, P_ROBOT_MAX_SPEED, P_ROBOT_MAX_TURN_ACCEL,
+    P_ROBOT_MAX_TURN_RATE, P_ROBOT_SENSING_RADIUS,
+)
+from .prey import (
+    N_PREY, PREY_HEADING, PREY_PREV_X, PREY_PREV_Y, PREY_SPEED, PREY_WANDER, PREY_X,
+    PREY_Y, next_uniform, prey_decide, prey_move,
+)
+from .sensing import nearest_two
+from .svf import N_TERMS, T_DIST, T_FAB, T_SIGA, T_SIGB, robot_decide, svf_terms
+
+# Layout of the int64 clock vector of a world.
+CLK_PERIOD, CLK_CAPTURE, CLK_FB_ENTRIES = 0, 1, 2
+N_CLOCK = 3
+
+
+class World:
+    """The full state of one world, as arrays (see docs/architecture.md).
+
+    pose (m, 3) float64: robot x, y, θ · fb (m, 4) int64: following-barriers mode, side,
+    counter, latch · prey (8,) float64: x, y, heading, speed, wandering heading θ_o, position
+    at the previous period start, mode · rng (1,) uint64: SplitMix64 state · clock (3,) int64:
+    period counter n_c, first capture period (-1 none), following-barriers entries ·
+    min_dist (1,) float64: minimum robot-robot distance so far · P: the parameter vector.
+    Obstacle arrays (boundary points with kinds; each obstacle's point nearest the prey) are
+    empty until the obstacles issue fills them.
+    """
+
+    def __init__(self, pose, prey_xy, prey_heading, params, control_period, seed_state):
+        m = pose.shape[0]
+        self.pose = np.ascontiguousarray(pose, dtype=np.float64)
+        self.fb = np.zeros((m, N_FB), dtype=np.int64)
+        self.rng = np.array([seed_state], dtype=np.uint64)
+        if prey_heading is None:
+            prey_heading = -math.pi + 2.0 * math.pi * next_uniform(self.rng)
+        self.prey = np.zeros(N_PREY)
+        self.prey[[PREY_X, PREY_PREV_X]] = prey_xy[0]
+        self.prey[[PREY_Y, PREY_PREV_Y]] = prey_xy[1]
+        self.prey[[PREY_HEADING, PREY_WANDER]] = prey_heading
+        self.prey[PREY_SPEED] = params.prey_walk_speed
+        self.clock = np.array([0, -1, 0], dtype=np.int64)
+        self.min_dist = np.array([math.inf])
+        self.P = params.to_array(control_period)
+        self.pts = np.zeros((0, 2))
+        self.pts_kind = np.zeros(0, dtype=np.int64)
+        self.obs_near = np.zeros((0, 2))
+        self.obs_kind = np.zeros(0, dtype=np.int64)
+
+
+def new_record(m, periods):
+    """Preallocated per-period recording arrays for ``periods`` periods of m robots.
+
+    State quantities have periods + 1 rows (states 0..T); per-period decisions have T rows.
+    """
+    s, t = periods + 1, periods
+    return dict(
+        robot_pose=np.full((s, m, 3), np.nan),
+        prey_pose=np.full((s, 4), np.nan),          # x, y, heading, speed
+        radial_error=np.full((s, m), np.nan),       # ‖p_j1‖ - c_r (Figure 6)
+        f_ab=np.full((s, m), np.nan),               # eq (9) (Figure 7)
+        sigma=np.full((s, m, 2), np.nan),           # cos of the deflection angles, eq (9)
+        neighbours=np.full((s, m, 2), -1, dtype=np.int64),
+        neighbour_dist=np.full((s, m, 2), np.inf),
+        control_mode=np.full((t, m), -1, dtype=np.int8),
+        plan=np.full((t, m, 3), np.nan),            # turn, t_turn, v_f per period (eqs 12-16)
+        prey_mode=np.full(t, -1, dtype=np.int8),
+        min_robot_distance=np.full(t, np.inf),      # exact, over each period
+    )
+
+
+@njit(cache=True)
+def run_world(pose, fb, prey, rng, clock, min_dist, P, pts, pts_kind, obs_near, obs_kind,
+              k_stop, stop_on_capture, record,
+              r_pose, r_prey, r_radial, r_fab, r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan,
+              r_prey_mode, r_mind):
+    """Step one world from its current period until period ``k_stop`` or capture (Fig 4).
+
+    Records state k (when ``record``) and applies the termination test before deciding, so
+    calling again from the returned period repeats nothing but that state's (pure) sensing.
+    Returns the period counter reached.
+    """
+    m = pose.shape[0]
+    nbr = np.empty((m, 2), dtype=np.int64)
+    nbr_dist = np.empty((m, 2))
+    terms = np.empty((m, N_TERMS))
+    plan = np.empty((m, 3))
+    gamma = P[P_GAMMA]
+    c_r = P[P_HUNTING_RADIUS]
+    a_m, w_m, w_am = P[P_ROBOT_MAX_ACCEL], P[P_ROBOT_MAX_TURN_RATE], P[P_ROBOT_MAX_TURN_ACCEL]
+    while True:
+        k = clock[CLK_PERIOD]
+        tx, ty = prey[PREY_X], prey[PREY_Y]
+        done = True
+        for j in range(m):
+            nearest_two(j, pose, pts, pts_kind, P[P_ROBOT_SENSING_RADIUS], nbr, nbr_dist)
+        for j in range(m):
+            t = svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, k, P)
+            for c in range(N_TERMS):
+                terms[j, c] = t[c]
+            radial = terms[j, T_DIST] - c_r
+            if abs(radial) >= P[P_RADIUS_TOLERANCE]:
+                done = False
+            if nbr[j, 1] >= 0 and abs(nbr_dist[j, 0] - nbr_dist[j, 1]) >= P[P_NEIGHBOUR_TOLERANCE]:
+                done = False
+            if record:
+                r_radial[k, j] = radial
+                r_fab[k, j] = terms[j, T_FAB]
+                r_sigma[k, j, 0] = terms[j, T_SIGA]
+                r_sigma[k, j, 1] = terms[j, T_SIGB]
+                for c in range(2):
+                    r_nbr[k, j, c] = nbr[j, c]
+                    r_nbr_dist[k, j, c] = nbr_dist[j, c]
+                    r_pose[k, j, c] = pose[j, c]
+                r_pose[k, j, 2] = pose[j, 2]
+        if record:
+            r_prey[k, 0] = tx
+            r_prey[k, 1] = ty
+            r_prey[k, 2] = prey[PREY_HEADING]
+            r_prey[k, 3] = prey[PREY_SPEED]
+        if done and clock[CLK_CAPTURE] < 0:
+            clock[CLK_CAPTURE] = k
+        if k >= k_stop or (stop_on_capture and clock[CLK_CAPTURE] >= 0):
+            return k
+        # --- decide ---------------------------------------------------------------------
+        mode = prey_decide(prey, pose, obs_near, obs_kind, P, rng)
+        vhx, vhy = 0.0, 0.0
+        if P[P_PERCEIVE_PREY_VELOCITY] != 0.0:
+            vhx = (tx - prey[PREY_PREV_X]) / gamma
+            vhy = (ty - prey[PREY_PREV_Y]) / gamma
+        for j in range(m):
+            vx, vy, entered = robot_decide(j, fb, terms[j], nbr, nbr_dist, vhx, vhy, P)
+            clock[CLK_FB_ENTRIES] += entered
+            p = plan_period(pose[j, 2], math.atan2(vy, vx), math.sqrt(vx * vx + vy * vy),
+                            gamma, w_m, w_am, P[P_ROBOT_MAX_SPEED], a_m)
+            plan[j, 0], plan[j, 1], plan[j, 2] = p
+        # --- exact minimum robot-robot distance over the period ---------------------------
+        best = math.inf
+        for i in range(m):
+            si = travel(gamma - plan[i, 1], plan[i, 2], a_m)
+            for j in range(i + 1, m):
+                d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
+                if d0 < best:
+                    best = d0
+                sj = travel(gamma - plan[j, 1], plan[j, 2], a_m)
+                if d0 - si - sj < best:
+                    d = min_distance_in_period(pose[i, 0], pose[i, 1], pose[i, 2], plan[i],
+                                               pose[j, 0], pose[j, 1], pose[j, 2], plan[j],
+                                               gamma, a_m)
+                    if d < best:
+                        best = d
+        if best < min_dist[0]:
+            min_dist[0] = best
+        if record:
+            r_prey_mode[k] = mode
+            r_mind[k] = best
+            for j in range(m):
+                r_mode[k, j] = fb[j, FB_MODE]
+                for c in range(3):
+                    r_plan[k, j, c] = plan[j, c]
+        # --- move -----------------------------------------------------------------------
+        for j in range(m):
+            x, y, th = pose_at(pose[j, 0], pose[j, 1], pose[j, 2], plan[j, 0], plan[j, 1],
+                               plan[j, 2], a_m, w_m, w_am, gamma)
+            pose[j, 0], pose[j, 1], pose[j, 2] = x, y, dagl(th)
+        prey_move(prey, mode, gamma, P)
+        clock[CLK_PERIOD] = k + 1
+
+
+def step(world: World, k_stop: int, stop_on_capture: bool, rec: dict | None) -> int:
+    """Run ``world`` up to period ``k_stop`` (or capture); fill ``rec`` if given."""
+    if rec is None:
+        rec = _EMPTY_RECORD
+    return int(run_world(
+        world.pose, world.fb, world.prey, world.rng, world.clock, world.min_dist, world.P,
+        world.pts, world.pts_kind, world.obs_near, world.obs_kind,
+        int(k_stop), bool(stop_on_capture), rec is not _EMPTY_RECORD,
+        rec["robot_pose"], rec["prey_pose"], rec["radial_error"], rec["f_ab"], rec["sigma"],
+        rec["neighbours"], rec["neighbour_dist"], rec["control_mode"], rec["plan"],
+        rec["prey_mode"], rec["min_robot_distance"]))
+
+
+_EMPTY_RECORD = new_record(0, 0)

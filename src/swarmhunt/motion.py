@@ -1,0 +1,262 @@
+"""Closed-form stop-rotate-translate period motion, eqs (12)-(13) and (15)-(16).
+
+Each control period Γ starts from rest. The robot first turns toward θ_je (ω accelerates at
+ω_am^H up to ω_m^H, then coasts; it stops turning the instant it reaches θ_je), then
+translates (v accelerates at a_m^H up to v_jf, then holds). A period is summarised by a
+*plan* of three numbers: the signed angle turned, the time spent turning and the cruise speed
+v_jf (0 when the robot only turns). :func:`pose_at` gives the exact pose at any instant of the
+period from the start pose and the plan: no numerical integration anywhere.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .forces import dagl
+
+# A desired speed at or below this (L/T) is "zero desired velocity": no turn, no move.
+ZERO_SPEED = 1e-12
+
+
+@njit(cache=True)
+def turn_time(dtheta, w_m, w_am):
+    """Eq (15): time t_nj to turn by |dtheta| (rad) from rest.
+
+    w_m = ω_m^H (rad/T, > 0), w_am = ω_am^H (rad/T², > 0). t_nj1 = ω_m/ω_am is the time to
+    reach ω_m; the angle covered meanwhile is ω_am t_nj1²/2. Longer turns coast at ω_m for
+    t_nj2 = (|Δθ| - ω_am t_nj1²/2)/ω_m; shorter ones take sqrt(2|Δθ|/ω_am).
+    """
+    a = abs(dtheta)
+    t1 = w_m / w_am
+    a1 = 0.5 * w_am * t1 * t1
+    if a >= a1:
+        return t1 + (a - a1) / w_m
+    return math.sqrt(2.0 * a / w_am)
+
+
+@njit(cache=True)
+def turned_angle(t, w_m, w_am):
+    """Eq (12): unsigned angle (rad) turned after time t (T, ≥ 0) from rest at full effort."""
+    t1 = w_m / w_am
+    if t <= t1:
+        return 0.5 * w_am * t * t
+    return 0.5 * w_am * t1 * t1 + w_m * (t - t1)
+
+
+@njit(cache=True)
+def cruise_speed(speed, gamma, t_n, v_m, a_m):
+    """Eq (16): the cruise speed v_jf for a desired speed |v_je| (L/T, ≥ 0).
+
+    Γ_mj = Γ - t_nj is the time left to translate. v_jc is the speed that, accelerating from
+    rest at a_m = a_m^H (L/T², > 0) and then holding, covers |v_je|·Γ within Γ_mj:
+    v_jc = (Γ_mj - sqrt(Γ_mj² - 2|v_je|Γ/a_m))·a_m; when the square root is of a negative
+    number v_jc = v_m^H; v_jf = min(v_jc, v_m^H). Caller guarantees Γ > t_nj.
+    """
+    gm = gamma - t_n
+    disc = gm * gm - 2.0 * speed * gamma / a_m
+    if disc >= 0.0:
+        vc = (gm - math.sqrt(disc)) * a_m
+    else:
+        vc = v_m
+    if vc > v_m:
+        vc = v_m
+    return vc
+
+
+@njit(cache=True)
+def travel(tau, v_f, a_m):
+    """Distance (L) covered tau (T, ≥ 0) after the translation starts, eq (13)."""
+    if v_f <= 0.0 or tau <= 0.0:
+        return 0.0
+    ta = v_f / a_m
+    if tau <= ta:
+        return 0.5 * a_m * tau * tau
+    return 0.5 * v_f * ta + v_f * (tau - ta)
+
+
+@njit(cache=True)
+def plan_period(theta_bef, theta_e, speed, gamma, w_m, w_am, v_m, a_m):
+    """Eqs (12)/(13), (15), (16): plan one period toward heading theta_e at speed |v_je|.
+
+    Returns (turn, t_turn, v_f): the signed angle turned (rad), the turning time (T) and the
+    cruise speed (L/T). When Γ ≤ t_nj the robot only turns, by as much as Γ allows (12), and
+    v_f = 0. A zero desired speed means no turn and no move.
+    """
+    if speed <= ZERO_SPEED:
+        return 0.0, 0.0, 0.0
+    d = dagl(theta_e - theta_bef)
+    t_n = turn_time(d, w_m, w_am)
+    if gamma <= t_n:
+        a = turned_angle(gamma, w_m, w_am)
+        if a > abs(d):
+            a = abs(d)
+        return math.copysign(a, d), gamma, 0.0
+    return d, t_n, cruise_speed(speed, gamma, t_n, v_m, a_m)
+
+
+@njit(cache=True)
+def pose_at(x0, y0, th0, turn, t_turn, v_f, a_m, w_m, w_am, t):
+    """Exact pose (x, y, θ) at time t ∈ [0, Γ] into a period with plan (turn, t_turn, v_f)."""
+    if t <= t_turn:
+        a = turned_angle(t, w_m, w_am)
+        if a > abs(turn):
+            a = abs(turn)
+        return x0, y0, th0 + math.copysign(a, turn)
+    th = th0 + turn
+    s = travel(t - t_turn, v_f, a_m)
+    return x0 + s * math.cos(th), y0 + s * math.sin(th), th
+
+
+def poses_at(start, plan, t, params):
+    """Vectorised :func:`pose_at` for drawing: start (..., 3), plan (..., 3), t in [0, Γ].
+
+    ``params`` is a :class:`~swarmhunt.params.Params`. Returns an array shaped like ``start``.
+    """
+    start = np.asarray(start, dtype=float)
+    plan = np.asarray(plan, dtype=float)
+    out = np.empty(np.broadcast_shapes(start.shape, plan.shape))
+    s, p, o = start.reshape(-1, 3), np.broadcast_to(plan, out.shape).reshape(-1, 3), \
+        out.reshape(-1, 3)
+    for i in range(s.shape[0]):
+        o[i] = pose_at(s[i, 0], s[i, 1], s[i, 2], p[i, 0], p[i, 1], p[i, 2],
+                       params.robot_max_accel, params.robot_max_turn_rate,
+                       params.robot_max_turn_accel, float(t))
+    return out
+
+
+@njit(cache=True)
+def _quartic_min_on(c0, c1, c2, c3, c4, L):
+    """Minimum of f(τ) = c0 + c1 τ + ... + c4 τ⁴ over τ ∈ [0, L] (exact: roots of f')."""
+    best = min(c0, c0 + L * (c1 + L * (c2 + L * (c3 + L * c4))))
+    # f'(τ) = c1 + 2 c2 τ + 3 c3 τ² + 4 c4 τ³; solve in s = τ/L ∈ [0, 1]
+    a3 = 4.0 * c4 * L ** 3
+    a2 = 3.0 * c3 * L ** 2
+    a1 = 2.0 * c2 * L
+    a0 = c1
+    roots = np.empty(3)
+    n = _cubic_roots(a3, a2, a1, a0, roots)
+    for i in range(n):
+        s = roots[i]
+        if 0.0 < s < 1.0:
+            tau = s * L
+            f = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * c4)))
+            if f < best:
+                best = f
+    return best
+
+
+@njit(cache=True)
+def _cubic_roots(a, b, c, d, out):
+    """Real roots of a s³ + b s² + c s + d = 0 into ``out``; returns how many (≤ 3)."""
+    scale = max(max(abs(a), abs(b)), max(abs(c), abs(d)))
+    if scale == 0.0:
+        return 0
+    a, b, c, d = a / scale, b / scale, c / scale, d / scale
+    n = 0
+    if abs(a) < 1e-12:
+        if abs(b) < 1e-12:
+            if abs(c) < 1e-15:
+                return 0
+            out[0] = -d / c
+            return 1
+        disc = c * c - 4.0 * b * d
+        if disc < 0.0:
+            return 0
+        sq = math.sqrt(disc)
+        out[0] = (-c + sq) / (2.0 * b)
+        out[1] = (-c - sq) / (2.0 * b)
+        return 2
+    p, q, r = b / a, c / a, d / a
+    pp = q - p * p / 3.0
+    qq = 2.0 * p ** 3 / 27.0 - p * q / 3.0 + r
+    disc = (qq / 2.0) ** 2 + (pp / 3.0) ** 3
+    if disc > 0.0:
+        sq = math.sqrt(disc)
+        u = -qq / 2.0 + sq
+        v = -qq / 2.0 - sq
+        out[0] = math.copysign(abs(u) ** (1.0 / 3.0), u) + \
+            math.copysign(abs(v) ** (1.0 / 3.0), v) - p / 3.0
+        n = 1
+    elif pp == 0.0:
+        out[0] = -p / 3.0
+        n = 1
+    else:
+        m = 2.0 * math.sqrt(-pp / 3.0)
+        arg = 3.0 * qq / (pp * m)
+        arg = min(1.0, max(-1.0, arg))
+        th = math.acos(arg) / 3.0
+        for k in range(3):
+            out[k] = m * math.cos(th - 2.0 * math.pi * k / 3.0) - p / 3.0
+        n = 3
+    for i in range(n):  # two Newton polishes on the original polynomial
+        s = out[i]
+        for _ in range(2):
+            f = ((a * s + b) * s + c) * s + d
+            g = (3.0 * a * s + 2.0 * b) * s + c
+            if g != 0.0:
+                s -= f / g
+        out[i] = s
+    return n
+
+
+@njit(cache=True)
+def _phase_poly(x0, y0, th_end, t_turn, v_f, a_m, t, t_mid):
+    """Position as p0 + p1 τ + p2 τ² (τ = time after t) in the motion phase holding at t_mid.
+
+    The phase (rest, accelerating, cruising) is read at the interval's midpoint t_mid, so a
+    breakpoint rounded a hair off never extrapolates the wrong phase over the interval.
+    """
+    if t_mid < t_turn or v_f <= 0.0:
+        return x0, y0, 0.0, 0.0, 0.0, 0.0
+    c, s = math.cos(th_end), math.sin(th_end)
+    tau0 = max(t - t_turn, 0.0)
+    d0 = travel(tau0, v_f, a_m)
+    if t_mid - t_turn < v_f / a_m:  # accelerating: d = a/2 (tau0 + τ)²
+        d0 = 0.5 * a_m * tau0 * tau0
+        d1 = a_m * tau0
+        d2 = 0.5 * a_m
+    else:
+        d1 = v_f
+        d2 = 0.0
+    return x0 + d0 * c, y0 + d0 * s, d1 * c, d1 * s, d2 * c, d2 * s
+
+
+@njit(cache=True)
+def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m):
+    """Exact minimum distance (L) between two robots over one period, eqs (12)-(13).
+
+    (x, y, θ) are the start poses and ``p`` the plans (turn, t_turn, v_f). Each robot's
+    position is piecewise polynomial of degree ≤ 2 in time (rest, acceleration, cruise); on
+    each common piece the squared distance is a quartic minimised exactly through the real
+    roots of its derivative.
+    """
+    bps = np.empty(6)
+    bps[0] = 0.0
+    bps[1] = gamma
+    bps[2] = min(max(pi[1], 0.0), gamma)
+    bps[3] = min(pi[1] + (pi[2] / a_m if pi[2] > 0 else 0.0), gamma)
+    bps[4] = min(max(pj[1], 0.0), gamma)
+    bps[5] = min(pj[1] + (pj[2] / a_m if pj[2] > 0 else 0.0), gamma)
+    bps.sort()
+    ti_end = thi + pi[0]
+    tj_end = thj + pj[0]
+    best = math.inf
+    for k in range(5):
+        t0, t1 = bps[k], bps[k + 1]
+        if k > 0 and t1 <= t0:
+            continue
+        tm = 0.5 * (t0 + t1)
+        ax, ay, bx, by, cx, cy = _phase_poly(xi, yi, ti_end, pi[1], pi[2], a_m, t0, tm)
+        ex, ey, fx, fy, gx, gy = _phase_poly(xj, yj, tj_end, pj[1], pj[2], a_m, t0, tm)
+        A0, A1 = ax - ex, ay - ey
+        B0, B1 = bx - fx, by - fy
+        C0, C1 = cx - gx, cy - gy
+        f = _quartic_min_on(A0 * A0 + A1 * A1, 2.0 * (A0 * B0 + A1 * B1),
+                            B0 * B0 + B1 * B1 + 2.0 * (A0 * C0 + A1 * C1),
+                            2.0 * (B0 * C0 + B1 * C1), C0 * C0 + C1 * C1, t1 - t0)
+        if f < best:
+            best = f
+    return math.sqrt(max(best, 0.0))

@@ -1,0 +1,181 @@
+"""Running an episode: :func:`simulate`, the :class:`Run` it returns, saving and loading."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+
+from .engine import CLK_CAPTURE, CLK_FB_ENTRIES, World, new_record, step
+from .prey import PREY_MODE_NAMES
+from .scenario import Scenario, load_scenario, validate_scenario
+
+# Periods per compiled call when a progress callback is given.
+PROGRESS_CHUNK = 25
+
+
+def seed_state(seed: int) -> int:
+    """The world's 64-bit SplitMix64 start state, derived from the seed by NumPy's SeedSequence."""
+    return int(np.random.SeedSequence(int(seed)).generate_state(1, dtype=np.uint64)[0])
+
+
+def make_world(scenario: Scenario, seed: int) -> World:
+    pose = np.array([[r.x, r.y, h] for r, h in zip(scenario.robots, scenario.robot_headings())])
+    return World(pose, (scenario.prey.x, scenario.prey.y), scenario.prey.heading,
+                 scenario.model_params, scenario.control_period, seed_state(seed))
+
+
+def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
+             periods: Optional[int] = None, stop_on_capture: bool = True,
+             progress: Optional[Callable[[int, int], None]] = None) -> "Run":
+    """Run one episode of ``scenario`` (a :class:`Scenario`, built-in name or path).
+
+    seed: overrides the scenario's seed (≥ 0). periods: the period limit (default the
+    scenario's ``max_periods``). stop_on_capture: stop at the first period that passes the
+    termination test (Fig 4); otherwise run all periods and still record the first capture.
+    progress: called as ``progress(periods_done, periods_total)``.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    changes = {}
+    if seed is not None:
+        changes["seed"] = seed
+    if periods is not None:
+        changes["max_periods"] = periods
+    if changes:
+        scenario = scenario.with_changes(**changes)
+    scenario = scenario.resolved()
+    total = scenario.max_periods
+    world = make_world(scenario, scenario.seed)
+    rec = new_record(len(scenario.robots), total)
+    chunk = PROGRESS_CHUNK if progress else total
+    k = 0
+    while True:
+        k = step(world, min(k + chunk, total), stop_on_capture, rec)
+        if progress:
+            progress(k, total)
+        if k >= total or (stop_on_capture and world.clock[CLK_CAPTURE] >= 0):
+            break
+    arrays = {name: a[: k + 1] if a.shape[0] == total + 1 else a[:k] for name, a in rec.items()}
+    arrays["fb_state"] = world.fb.copy()
+    capture = int(world.clock[CLK_CAPTURE])
+    metrics = compute_metrics(scenario, arrays, periods=k,
+                              capture_period=capture if capture >= 0 else None,
+                              fb_entries=int(world.clock[CLK_FB_ENTRIES]))
+    return Run(scenario, arrays, metrics)
+
+
+def ring_gaps_deg(robot_xy: np.ndarray, prey_xy) -> np.ndarray:
+    """Angular gaps (deg) between consecutive robots around the prey, sorted by angle."""
+    ang = np.sort(np.arctan2(robot_xy[:, 1] - prey_xy[1], robot_xy[:, 0] - prey_xy[0]))
+    if len(ang) == 1:
+        return np.array([360.0])
+    return np.degrees(np.diff(np.concatenate([ang, ang[:1] + 2 * np.pi])))
+
+
+def compute_metrics(scenario: Scenario, arrays: dict, periods: int,
+                    capture_period: Optional[int], fb_entries: int) -> dict:
+    from . import __version__
+
+    pose = arrays["robot_pose"][periods]
+    prey = arrays["prey_pose"][periods]
+    radial = arrays["radial_error"][periods]
+    gaps = ring_gaps_deg(pose[:, :2], prey[:2])
+    mind = arrays["min_robot_distance"]
+    modes = arrays["prey_mode"]
+    min_dist = float(mind.min()) if mind.size and np.isfinite(mind).any() else None
+    return dict(
+        scenario=scenario.name,
+        captured=capture_period is not None,
+        capture_period=capture_period,
+        periods=int(periods),
+        robots=len(scenario.robots),
+        radius_error_max=float(np.max(np.abs(radial))),
+        ring_gap_deg_min=float(gaps.min()),
+        ring_gap_deg_max=float(gaps.max()),
+        min_robot_distance=min_dist,
+        following_barriers_entries=fb_entries,
+        prey_mode_periods={name: int(np.sum(modes == i))
+                           for i, name in enumerate(PREY_MODE_NAMES)},
+        seed=scenario.seed,
+        control_period=scenario.control_period,
+        version=__version__,
+    )
+
+
+class Run:
+    """A recorded episode: the resolved ``scenario``, the ``arrays`` and the ``metrics``.
+
+    Arrays (state rows 0..T, period rows 0..T-1): robot_pose (T+1, m, 3) x, y, θ;
+    prey_pose (T+1, 4) x, y, heading, speed; radial_error (T+1, m) ‖p_j1‖ - c_r (Fig 6);
+    f_ab (T+1, m) eq (9) (Fig 7); sigma (T+1, m, 2) deflection cosines; neighbours
+    (T+1, m, 2) ids (robot index, or m + boundary point, -1 none); neighbour_dist (T+1, m, 2);
+    control_mode (T, m) 0 SVF / 1 following barriers; plan (T, m, 3) turn, turning time,
+    cruise speed (exact poses inside a period: :meth:`poses_at`); prey_mode (T,) 0 wander /
+    1 confront / 2 escape; min_robot_distance (T,) exact per period; fb_state (m, 4) final
+    following-barriers rows.
+    """
+
+    def __init__(self, scenario: Scenario, arrays: dict, metrics: dict):
+        self.scenario = scenario
+        self.arrays = arrays
+        self.metrics = metrics
+
+    def __getattr__(self, name):
+        arrays = self.__dict__.get("arrays", {})
+        if name in arrays:
+            return arrays[name]
+        raise AttributeError(name)
+
+    def __repr__(self):
+        m = self.metrics
+        return (f"Run({m['scenario']!r}, seed={m['seed']}, periods={m['periods']}, "
+                f"captured={m['captured']}, capture_period={m['capture_period']})")
+
+    @property
+    def params(self):
+        return self.scenario.model_params
+
+    def poses_at(self, period: int, t: float) -> np.ndarray:
+        """Exact robot poses (m, 3) at time t ∈ [0, Γ] into ``period`` (closed form)."""
+        from .motion import poses_at
+
+        if not 0 <= period < self.arrays["plan"].shape[0]:
+            raise ValueError(f"period = {period}: allowed 0..{self.arrays['plan'].shape[0] - 1}")
+        if not 0.0 <= t <= self.scenario.control_period:
+            raise ValueError(f"t = {t}: allowed [0, {self.scenario.control_period}]")
+        return poses_at(self.arrays["robot_pose"][period], self.arrays["plan"][period], t,
+                        self.params)
+
+    def save(self, out_dir: str | Path, plots: bool = True) -> Path:
+        """Write run.npz, metrics.json, scenario.toml (and trajectory.png) into out_dir."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        np.savez_compressed(out / "run.npz", **self.arrays)
+        (out / "metrics.json").write_text(json.dumps(self.metrics, indent=2) + "\n")
+        (out / "scenario.toml").write_text(
+            f"# Fully resolved scenario of this run: `swarmhunt run {out / 'scenario.toml'}`"
+            " repeats it.\n" + self.scenario.to_toml())
+        if plots:
+            from .plotting import plot_trajectory
+
+            plot_trajectory(self, out / "trajectory.png")
+        return out
+
+
+def load_run(run_dir: str | Path) -> Run:
+    """Load a run written by :meth:`Run.save` (or ``swarmhunt run``)."""
+    import tomllib
+
+    d = Path(run_dir)
+    for name in ("run.npz", "metrics.json", "scenario.toml"):
+        if not (d / name).is_file():
+            raise FileNotFoundError(f"{d}: not a run folder (missing {name})")
+    with np.load(d / "run.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    scenario = validate_scenario(tomllib.loads((d / "scenario.toml").read_text()),
+                                 str(d / "scenario.toml"))
+    metrics = json.loads((d / "metrics.json").read_text())
+    return Run(scenario, arrays, metrics)

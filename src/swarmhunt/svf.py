@@ -1,0 +1,130 @@
+"""The simplified virtual-force (SVF) model, eqs (8)-(11) and (14), and each robot's decision.
+
+Robot frame (READING-NOTES): ŷ' points from the robot h_j to the target (p_j1 = t_1 - h_j) and
+x̂' is ŷ' rotated by -π/2. The target force f_t (eq 2) acts along ŷ', the neighbour repulsion
+f_ab (eq 9) along x̂'; (8) and (10) only flip an axis when the scalar is negative, so
+v_x'y' = f_t ŷ' + f_ab x̂' (eq 11) and v_je = v_h + v_x'y' (eq 14).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .barriers import (
+    FB_COUNT, FB_DIR, FB_LATCH, FB_MODE, MODE_FOLLOW, MODE_SVF, STAY, choose_side,
+    entry_geometry, following_step, following_velocity,
+)
+from .forces import obstacle_force, phi, target_force
+from .params import (
+    P_APPROACH_BOOST, P_APPROACH_PERIODS, P_ATTRACTION_GAIN, P_AVOID_DISTANCE_DYNAMIC,
+    P_AVOID_DISTANCE_ROBOT, P_AVOID_DISTANCE_STATIC, P_DISTANCE_CLAMP, P_FOLLOWING_DISTANCE,
+    P_FOLLOWING_MAX_TILT, P_FOLLOWING_TILT_GAIN, P_HUNTING_RADIUS, P_REPULSION_EXPONENT_DYNAMIC,
+    P_REPULSION_EXPONENT_ROBOT, P_REPULSION_EXPONENT_STATIC, P_REPULSION_GAIN,
+    P_ROBOT_MAX_SPEED,
+)
+from .sensing import KIND_DYNAMIC, KIND_ROBOT, KIND_STATIC, object_kind, object_position
+
+
+@njit(cache=True)
+def neighbour_force(kind, dist, P):
+    """Eq (3) with the Table 2 parameters of kind k' (1 robot, 2 static, 3 dynamic)."""
+    if kind == KIND_ROBOT:
+        a, e = P[P_AVOID_DISTANCE_ROBOT], P[P_REPULSION_EXPONENT_ROBOT]
+    elif kind == KIND_STATIC:
+        a, e = P[P_AVOID_DISTANCE_STATIC], P[P_REPULSION_EXPONENT_STATIC]
+    elif kind == KIND_DYNAMIC:
+        a, e = P[P_AVOID_DISTANCE_DYNAMIC], P[P_REPULSION_EXPONENT_DYNAMIC]
+    else:
+        return 0.0
+    return obstacle_force(dist, P[P_REPULSION_GAIN], a, e, P[P_DISTANCE_CLAMP])
+
+
+@njit(cache=True)
+def _away(j, i, dist, pose, pts, zmin, xx, xy):
+    """unit(p_ij) = unit(h_j - object i). For an object closer than the clamp the direction is
+    undefined: take +x̂' for the lower id and -x̂' for the higher, so that twins separate."""
+    if dist < zmin:
+        return (xx, xy) if j < i else (-xx, -xy)
+    ox, oy = object_position(i, pose, pts)
+    return (pose[j, 0] - ox) / dist, (pose[j, 1] - oy) / dist
+
+
+@njit(cache=True)
+def svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, n_c, P):
+    """Eqs (2), (3), (4), (9) for robot j at target (tx, ty) and period counter n_c.
+
+    Returns (ŷ'x, ŷ'y, ‖p_j1‖, f_t, f_ab, σ_a, σ_b, unit(p_aj)x, unit(p_aj)y, ‖p_ab‖) with
+    σ = cos(γ_{f x'}) = unit(p_·j)·x̂' (eq 9's deflection cosine). A robot on the target takes
+    its own heading as ŷ'; missing neighbours contribute nothing (σ = 0, ‖p_ab‖ = inf).
+    """
+    zmin = P[P_DISTANCE_CLAMP]
+    m = pose.shape[0]
+    px, py = tx - pose[j, 0], ty - pose[j, 1]
+    d1 = math.sqrt(px * px + py * py)
+    if d1 < zmin:
+        yx, yy = math.cos(pose[j, 2]), math.sin(pose[j, 2])
+    else:
+        yx, yy = px / d1, py / d1
+    xx, xy = yy, -yx
+    f_t = target_force(d1, n_c, P[P_ATTRACTION_GAIN], P[P_APPROACH_BOOST],
+                       P[P_HUNTING_RADIUS], P[P_APPROACH_PERIODS])
+    f_ab = 0.0
+    sig_a = 0.0
+    sig_b = 0.0
+    nax, nay = 0.0, 0.0
+    dab = math.inf
+    ia, ib = nbr[j, 0], nbr[j, 1]
+    if ia >= 0:
+        nax, nay = _away(j, ia, nbr_dist[j, 0], pose, pts, zmin, xx, xy)
+        sig_a = nax * xx + nay * xy
+        f_ab += neighbour_force(object_kind(ia, m, pts_kind), nbr_dist[j, 0], P) * phi(sig_a)
+    if ib >= 0:
+        nbx, nby = _away(j, ib, nbr_dist[j, 1], pose, pts, zmin, xx, xy)
+        sig_b = nbx * xx + nby * xy
+        f_ab += neighbour_force(object_kind(ib, m, pts_kind), nbr_dist[j, 1], P) * phi(sig_b)
+        ax, ay = object_position(ia, pose, pts)
+        bx, by = object_position(ib, pose, pts)
+        dab = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
+    return yx, yy, d1, f_t, f_ab, sig_a, sig_b, nax, nay, dab
+
+
+# Columns of the per-robot terms row that :func:`svf_terms` fills once per period.
+T_YX, T_YY, T_DIST, T_FT, T_FAB, T_SIGA, T_SIGB, T_NAX, T_NAY, T_DAB = range(10)
+N_TERMS = 10
+
+
+@njit(cache=True)
+def robot_decide(j, fb, terms, nbr, nbr_dist, vhx, vhy, P):
+    """Fig 3 and eq (14): robot j's desired velocity (v_je x, v_je y) for this period.
+
+    ``terms`` is robot j's row of :func:`svf_terms` results. Updates robot j's row of ``fb``
+    (mode, side, counter, latch) and returns (vx, vy, entered), ``entered`` = 1 when
+    following starts this period. (vhx, vhy) is the perceived prey velocity v_h of eq (14).
+    """
+    yx, yy, f_t, f_ab = terms[T_YX], terms[T_YY], terms[T_FT], terms[T_FAB]
+    nax, nay, dab = terms[T_NAX], terms[T_NAY], terms[T_DAB]
+    f_dis = P[P_FOLLOWING_DISTANCE]
+    da, db = nbr_dist[j, 0], nbr_dist[j, 1]
+    radial = terms[T_DIST] - P[P_HUNTING_RADIUS]
+    geom = entry_geometry(da, db, dab, f_dis)
+    behind = nbr[j, 0] >= 0 and nax * yx + nay * yy > 0.0
+    if fb[j, FB_LATCH] == 1 and (not geom or not behind):
+        fb[j, FB_LATCH] = 0
+    entered = 0
+    if fb[j, FB_MODE] == MODE_FOLLOW:
+        if following_step(fb, j, behind, da, dab, radial, f_dis) != STAY:
+            fb[j, FB_MODE] = MODE_SVF
+    elif fb[j, FB_LATCH] == 0 and geom and radial >= -1.0:
+        fb[j, FB_MODE] = MODE_FOLLOW
+        fb[j, FB_COUNT] = 0
+        if fb[j, FB_DIR] == 0:
+            fb[j, FB_DIR] = choose_side(nax, nay, yx, yy, yy, -yx, f_ab)
+        entered = 1
+    if fb[j, FB_MODE] == MODE_FOLLOW:
+        vx, vy = following_velocity(nax, nay, fb[j, FB_DIR], da, f_dis, P[P_ROBOT_MAX_SPEED],
+                                    P[P_FOLLOWING_TILT_GAIN], P[P_FOLLOWING_MAX_TILT])
+        return vx, vy, entered
+    xx, xy = yy, -yx
+    return vhx + f_t * yx + f_ab * xx, vhy + f_t * yy + f_ab * xy, entered
