@@ -19,9 +19,12 @@ def _scenario(robots, prey=(0.0, 0.0), periods=200, params=None):
 
 def _all_finite(run):
     for name, a in run.arrays.items():
-        if a.dtype.kind == "f" and name not in ("neighbour_dist", "min_robot_distance"):
+        if a.dtype.kind != "f":
+            continue
+        assert not np.any(np.isnan(a)), name
+        if name not in ("neighbour_dist", "min_robot_distance", "obstacle_clearance",
+                        "prey_clearance"):   # inf there means "nothing sensed / no obstacle"
             assert np.all(np.isfinite(a)), name
-    assert not np.any(np.isnan(run.arrays["neighbour_dist"]))
 
 
 def test_same_seed_same_arrays_bit_for_bit():
@@ -50,7 +53,7 @@ def test_recorded_end_pose_is_the_closed_form_pose_at_gamma():
         dth = np.angle(np.exp(1j * (end[:, 2] - run.robot_pose[k + 1, :, 2])))
         assert np.allclose(dth, 0.0, atol=1e-12)
     mid = run.poses_at(5, gamma / 2)
-    p = run.plan[5, 3]
+    p = run.plan[5, 3, :3]
     assert np.allclose(mid[3], pose_at(*run.robot_pose[5, 3], *p, 40.0, 8.0, 180.0, gamma / 2))
     with pytest.raises(ValueError, match="t = "):
         run.poses_at(5, 2 * gamma)

@@ -2,8 +2,11 @@
 
 Per-robot state lives in the ``fb`` array of the world state, one row per robot:
 ``FB_MODE`` (0 SVF, 1 following), ``FB_DIR`` (0 not yet chosen, ±1 the side kept for the whole
-episode), ``FB_COUNT`` (the exit counter) and ``FB_LATCH`` (1 after a counter exit, until the
-entry geometry is false or the barrier is in front again).
+episode), ``FB_COUNT`` (the exit counter), ``FB_LATCH`` (1 after a counter exit, until the
+entry geometry is false or the barrier is in front again) and ``FB_DISABLED`` (1 once a contact
+disabled the robot under ``on_collision = "disable"``; it then stays inert, Sec 4.6) and
+``FB_BARRIER`` (the barrier the side was chosen for: an obstacle index, ``BARRIER_ROBOT`` for
+robots, ``BARRIER_NONE`` before the first entry).
 """
 
 from __future__ import annotations
@@ -12,10 +15,12 @@ import math
 
 from numba import njit
 
-FB_MODE, FB_DIR, FB_COUNT, FB_LATCH = 0, 1, 2, 3
-N_FB = 4
-MODE_SVF, MODE_FOLLOW = 0, 1
-CONTROL_MODE_NAMES = ("svf", "following")
+FB_MODE, FB_DIR, FB_COUNT, FB_LATCH, FB_DISABLED, FB_BARRIER = 0, 1, 2, 3, 4, 5
+N_FB = 6
+# FB_BARRIER: which barrier the side FB_DIR was chosen for (BARRIER_NONE before any entry).
+BARRIER_NONE, BARRIER_ROBOT = -2, -1
+MODE_SVF, MODE_FOLLOW, MODE_DISABLED = 0, 1, 2
+CONTROL_MODE_NAMES = ("svf", "following", "disabled")
 # Exit by counter when cos(dagl(angle(p_aj) - γ_y')) > 0 has appeared 3 times (count > 2).
 EXIT_COUNT = 2
 # |t₊·ŷ'| below this is "tiny": the side is then chosen from f_ab (READING-NOTES).

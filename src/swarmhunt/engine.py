@@ -13,42 +13,57 @@ import math
 import numpy as np
 from numba import njit
 
-from .barriers import FB_MODE, N_FB
+from .barriers import BARRIER_NONE, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, N_FB
+from .collisions import (
+    N_SAMPLES, is_moving, pair_contact_time, prey_obstacle_clearance, robot_obstacle_clearance,
+)
 from .forces import dagl
+from .geometry import body_to_world, obstacle_distance
+from .obstacles import build_obstacles
 from .motion import min_distance_in_period, pose_at, plan_period, travel
 from .params import (
-    P_GAMMA, P_HUNTING_RADIUS, P_NEIGHBOUR_TOLERANCE, P_PERCEIVE_PREY_VELOCITY,
+    P_GAMMA, P_HUNTING_RADIUS, P_NEIGHBOUR_TOLERANCE, P_PERCEIVE_PREY_VELOCITY, P_PREY_RADIUS,
     P_RADIUS_TOLERANCE, P_ROBOT_MAX_ACCEL, P_ROBOT_MAX_SPEED, P_ROBOT_MAX_TURN_ACCEL,
-    P_ROBOT_MAX_TURN_RATE, P_ROBOT_SENSING_RADIUS,
+    P_ROBOT_MAX_TURN_RATE, P_ROBOT_RADIUS, P_ROBOT_SENSING_RADIUS,
 )
 from .prey import (
     N_PREY, PREY_HEADING, PREY_PREV_X, PREY_PREV_Y, PREY_SPEED, PREY_WANDER, PREY_X,
-    PREY_Y, next_uniform, prey_decide, prey_move,
+    PREY_Y, next_uniform, prey_advance, prey_decide, prey_move,
 )
 from .sensing import nearest_two
 from .svf import N_TERMS, T_DIST, T_FAB, T_SIGA, T_SIGB, robot_decide, svf_terms
 
 # Layout of the int64 clock vector of a world.
-CLK_PERIOD, CLK_CAPTURE, CLK_FB_ENTRIES = 0, 1, 2
-N_CLOCK = 3
+CLK_PERIOD, CLK_CAPTURE, CLK_FB_ENTRIES, CLK_CONTACTS = 0, 1, 2, 3
+N_CLOCK = 4
+# Layout of the float64 running minima of a world.
+MIN_ROBOT_ROBOT, MIN_ROBOT_OBSTACLE, MIN_PREY_OBSTACLE = 0, 1, 2
+# Columns of a contact record: period, time into the period (T), robot (-1: the prey),
+# other's kind (1 robot, 2 obstacle), other's index, clearance at the period's minimum (L).
+C_PERIOD, C_TIME, C_ROBOT, C_OTHER_KIND, C_OTHER, C_CLEARANCE = range(6)
+CONTACT_ROBOT, CONTACT_OBSTACLE = 1, 2
 
 
 class World:
     """The full state of one world, as arrays (see docs/architecture.md).
 
-    pose (m, 3) float64: robot x, y, θ · fb (m, 4) int64: following-barriers mode, side,
-    counter, latch · prey (8,) float64: x, y, heading, speed, wandering heading θ_o, position
-    at the previous period start, mode · rng (1,) uint64: SplitMix64 state · clock (3,) int64:
-    period counter n_c, first capture period (-1 none), following-barriers entries ·
-    min_dist (1,) float64: minimum robot-robot distance so far · P: the parameter vector.
-    Obstacle arrays (boundary points with kinds; each obstacle's point nearest the prey) are
-    empty until the obstacles issue fills them.
+    pose (m, 3) float64: robot x, y, θ · fb (m, 5) int64: following-barriers mode, side,
+    counter, latch, disabled · prey (8,) float64: x, y, heading, speed, wandering heading θ_o,
+    position at the previous period start, mode · rng (1,) uint64: SplitMix64 state ·
+    clock (4,) int64: period counter n_c, first capture period (-1 none), following-barriers
+    entries, contacts · minima (3,) float64: robot-robot distance, robot-obstacle clearance,
+    prey-obstacle clearance so far · contacts (C, 6) float64 records · P: parameter vector.
+    Obstacles: ``geo`` (verts, part_start, part_closed, obs_part_start, motion), the sampled
+    boundary points (pts_body, pts_obs, pts_kind; pts = their world positions now), obs_kind,
+    and obs_near (each obstacle's point nearest the prey).
     """
 
-    def __init__(self, pose, prey_xy, prey_heading, params, control_period, seed_state):
+    def __init__(self, pose, prey_xy, prey_heading, params, control_period, seed_state,
+                 obstacles=None, max_contacts=4096):
         m = pose.shape[0]
         self.pose = np.ascontiguousarray(pose, dtype=np.float64)
         self.fb = np.zeros((m, N_FB), dtype=np.int64)
+        self.fb[:, FB_BARRIER] = BARRIER_NONE
         self.rng = np.array([seed_state], dtype=np.uint64)
         if prey_heading is None:
             prey_heading = -math.pi + 2.0 * math.pi * next_uniform(self.rng)
@@ -57,13 +72,21 @@ class World:
         self.prey[[PREY_Y, PREY_PREV_Y]] = prey_xy[1]
         self.prey[[PREY_HEADING, PREY_WANDER]] = prey_heading
         self.prey[PREY_SPEED] = params.prey_walk_speed
-        self.clock = np.array([0, -1, 0], dtype=np.int64)
-        self.min_dist = np.array([math.inf])
+        self.clock = np.array([0, -1, 0, 0], dtype=np.int64)
+        self.minima = np.full(3, math.inf)
+        self.contacts = np.zeros((max_contacts, 6))
         self.P = params.to_array(control_period)
-        self.pts = np.zeros((0, 2))
-        self.pts_kind = np.zeros(0, dtype=np.int64)
-        self.obs_near = np.zeros((0, 2))
-        self.obs_kind = np.zeros(0, dtype=np.int64)
+        if obstacles is None:
+            obstacles = build_obstacles([], params.boundary_resolution)
+        self.obstacles = obstacles
+        self.geo = (obstacles.verts, obstacles.part_start, obstacles.part_closed,
+                    obstacles.obs_part_start, obstacles.motion)
+        self.pts_body = obstacles.pts_body
+        self.pts_obs = obstacles.pts_obs
+        self.obs_kind = obstacles.kind
+        self.pts_kind = obstacles.kind[obstacles.pts_obs]
+        self.pts = obstacles.pts_body.copy()   # static obstacles: body = world coordinates
+        self.obs_near = np.zeros((obstacles.count, 2))
 
 
 def new_record(m, periods):
@@ -81,17 +104,47 @@ def new_record(m, periods):
         neighbours=np.full((s, m, 2), -1, dtype=np.int64),
         neighbour_dist=np.full((s, m, 2), np.inf),
         control_mode=np.full((t, m), -1, dtype=np.int8),
-        plan=np.full((t, m, 3), np.nan),            # turn, t_turn, v_f per period (eqs 12-16)
+        plan=np.full((t, m, 4), np.nan),            # turn, t_turn, v_f, t_stop (eqs 12-16)
         prey_mode=np.full(t, -1, dtype=np.int8),
         min_robot_distance=np.full(t, np.inf),      # exact, over each period
+        obstacle_clearance=np.full((t, m), np.inf),  # each robot's minimum over the period
+        prey_clearance=np.full(t, np.inf),
     )
 
 
 @njit(cache=True)
-def run_world(pose, fb, prey, rng, clock, min_dist, P, pts, pts_kind, obs_near, obs_kind,
-              k_stop, stop_on_capture, record,
-              r_pose, r_prey, r_radial, r_fab, r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan,
-              r_prey_mode, r_mind):
+def _add_contact(contacts, clock, k, t, robot, other_kind, other, clearance):
+    n = clock[CLK_CONTACTS]
+    if n < contacts.shape[0]:
+        contacts[n, C_PERIOD] = k
+        contacts[n, C_TIME] = t
+        contacts[n, C_ROBOT] = robot
+        contacts[n, C_OTHER_KIND] = other_kind
+        contacts[n, C_OTHER] = other
+        contacts[n, C_CLEARANCE] = clearance
+    clock[CLK_CONTACTS] = n + 1
+
+
+@njit(cache=True)
+def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
+    """Moving obstacles' boundary points at time t (exact motion), and each obstacle's point
+    nearest the prey (eq 6's obstacle terms)."""
+    verts, part_start, part_closed, obs_part_start, motion = geo
+    for i in range(pts.shape[0]):
+        o = pts_obs[i]
+        if is_moving(motion, o):
+            pts[i, 0], pts[i, 1] = body_to_world(pts_body[i, 0], pts_body[i, 1], motion, o, t)
+    for o in range(obs_near.shape[0]):
+        d, qx, qy = obstacle_distance(prey[PREY_X], prey[PREY_Y], o, verts, part_start,
+                                      part_closed, obs_part_start, motion, t)
+        obs_near[o, 0], obs_near[o, 1] = qx, qy
+
+
+@njit(cache=True)
+def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, pts, pts_body, pts_obs,
+              pts_kind, obs_near, obs_kind, k_stop, stop_on_capture, disable_on_contact,
+              record, r_pose, r_prey, r_radial, r_fab, r_sigma, r_nbr, r_nbr_dist, r_mode,
+              r_plan, r_prey_mode, r_mind, r_clear, r_prey_clear):
     """Step one world from its current period until period ``k_stop`` or capture (Fig 4).
 
     Records state k (when ``record``) and applies the termination test before deciding, so
@@ -99,15 +152,23 @@ def run_world(pose, fb, prey, rng, clock, min_dist, P, pts, pts_kind, obs_near, 
     Returns the period counter reached.
     """
     m = pose.shape[0]
+    n_obs = obs_kind.shape[0]
     nbr = np.empty((m, 2), dtype=np.int64)
     nbr_dist = np.empty((m, 2))
     terms = np.empty((m, N_TERMS))
-    plan = np.empty((m, 3))
+    plan = np.empty((m, 4))
+    t_contact = np.empty(m)
+    prey_dist = np.empty(N_SAMPLES + 1)
     gamma = P[P_GAMMA]
     c_r = P[P_HUNTING_RADIUS]
     a_m, w_m, w_am = P[P_ROBOT_MAX_ACCEL], P[P_ROBOT_MAX_TURN_RATE], P[P_ROBOT_MAX_TURN_ACCEL]
+    kin = (a_m, w_m, w_am)
+    radius = P[P_ROBOT_RADIUS]
     while True:
         k = clock[CLK_PERIOD]
+        t0 = k * gamma                       # exact time of this period's start
+        if n_obs > 0:
+            _obstacles_at(t0, pts, pts_body, pts_obs, geo, prey, obs_near)
         tx, ty = prey[PREY_X], prey[PREY_Y]
         done = True
         for j in range(m):
@@ -117,10 +178,12 @@ def run_world(pose, fb, prey, rng, clock, min_dist, P, pts, pts_kind, obs_near, 
             for c in range(N_TERMS):
                 terms[j, c] = t[c]
             radial = terms[j, T_DIST] - c_r
-            if abs(radial) >= P[P_RADIUS_TOLERANCE]:
-                done = False
-            if nbr[j, 1] >= 0 and abs(nbr_dist[j, 0] - nbr_dist[j, 1]) >= P[P_NEIGHBOUR_TOLERANCE]:
-                done = False
+            if fb[j, FB_DISABLED] == 0:      # inert robots take no part in the test
+                if abs(radial) >= P[P_RADIUS_TOLERANCE]:
+                    done = False
+                if nbr[j, 1] >= 0 and \
+                        abs(nbr_dist[j, 0] - nbr_dist[j, 1]) >= P[P_NEIGHBOUR_TOLERANCE]:
+                    done = False
             if record:
                 r_radial[k, j] = radial
                 r_fab[k, j] = terms[j, T_FAB]
@@ -147,12 +210,18 @@ def run_world(pose, fb, prey, rng, clock, min_dist, P, pts, pts_kind, obs_near, 
             vhx = (tx - prey[PREY_PREV_X]) / gamma
             vhy = (ty - prey[PREY_PREV_Y]) / gamma
         for j in range(m):
-            vx, vy, entered = robot_decide(j, fb, terms[j], nbr, nbr_dist, vhx, vhy, P)
+            t_contact[j] = -1.0
+            plan[j, 3] = gamma
+            if fb[j, FB_DISABLED] != 0:
+                plan[j, 0], plan[j, 1], plan[j, 2] = 0.0, 0.0, 0.0
+                continue
+            vx, vy, entered = robot_decide(j, fb, terms[j], nbr, nbr_dist, pts_obs, vhx,
+                                           vhy, P)
             clock[CLK_FB_ENTRIES] += entered
             p = plan_period(pose[j, 2], math.atan2(vy, vx), math.sqrt(vx * vx + vy * vy),
                             gamma, w_m, w_am, P[P_ROBOT_MAX_SPEED], a_m)
             plan[j, 0], plan[j, 1], plan[j, 2] = p
-        # --- exact minimum robot-robot distance over the period ---------------------------
+        # --- exact minimum robot-robot distance over the period, robot contacts ------------
         best = math.inf
         for i in range(m):
             si = travel(gamma - plan[i, 1], plan[i, 2], a_m)
@@ -161,41 +230,82 @@ def run_world(pose, fb, prey, rng, clock, min_dist, P, pts, pts_kind, obs_near, 
                 if d0 < best:
                     best = d0
                 sj = travel(gamma - plan[j, 1], plan[j, 2], a_m)
-                if d0 - si - sj < best:
+                if d0 - si - sj < max(best, 2.0 * radius):
                     d = min_distance_in_period(pose[i, 0], pose[i, 1], pose[i, 2], plan[i],
                                                pose[j, 0], pose[j, 1], pose[j, 2], plan[j],
                                                gamma, a_m)
                     if d < best:
                         best = d
-        if best < min_dist[0]:
-            min_dist[0] = best
+                    if d < 2.0 * radius and not (fb[i, FB_DISABLED] and fb[j, FB_DISABLED]):
+                        tc = pair_contact_time(pose[i], pose[j], plan[i], plan[j],
+                                               2.0 * radius, gamma, kin)
+                        _add_contact(contacts, clock, k, tc, i, CONTACT_ROBOT, j,
+                                     d - 2.0 * radius)
+                        for r in (i, j):
+                            if t_contact[r] < 0.0 or tc < t_contact[r]:
+                                t_contact[r] = tc
+        if best < minima[MIN_ROBOT_ROBOT]:
+            minima[MIN_ROBOT_ROBOT] = best
+        # --- clearances to the exact obstacle geometry, obstacle contacts ----------------
+        if n_obs > 0:
+            for j in range(m):
+                cl, o_min, tc, o_hit = robot_obstacle_clearance(
+                    pose[j, 0], pose[j, 1], pose[j, 2], plan[j], t0, gamma, radius, geo, kin)
+                if record:
+                    r_clear[k, j] = cl
+                if cl < minima[MIN_ROBOT_OBSTACLE]:
+                    minima[MIN_ROBOT_OBSTACLE] = cl
+                if tc >= 0.0 and fb[j, FB_DISABLED] == 0:
+                    _add_contact(contacts, clock, k, tc, j, CONTACT_OBSTACLE, o_hit, cl)
+                    if t_contact[j] < 0.0 or tc < t_contact[j]:
+                        t_contact[j] = tc
+            for i in range(N_SAMPLES + 1):
+                prey_dist[i] = prey_advance(prey[PREY_SPEED], mode, gamma * i / N_SAMPLES, P)[0]
+            pc = prey_obstacle_clearance(tx, ty, prey[PREY_HEADING], prey_dist, t0, gamma,
+                                         P[P_PREY_RADIUS], geo)
+            if record:
+                r_prey_clear[k] = pc
+            if pc < minima[MIN_PREY_OBSTACLE]:
+                minima[MIN_PREY_OBSTACLE] = pc
+            if pc < 0.0:
+                _add_contact(contacts, clock, k, -1.0, -1, CONTACT_OBSTACLE, -1, pc)
+        if disable_on_contact:
+            for j in range(m):
+                if t_contact[j] >= 0.0 and fb[j, FB_DISABLED] == 0:
+                    fb[j, FB_DISABLED] = 1           # stops where it is, from now on inert
+                    fb[j, FB_MODE] = MODE_DISABLED
+                    plan[j, 3] = t_contact[j]
         if record:
             r_prey_mode[k] = mode
             r_mind[k] = best
             for j in range(m):
                 r_mode[k, j] = fb[j, FB_MODE]
-                for c in range(3):
+                for c in range(4):
                     r_plan[k, j, c] = plan[j, c]
         # --- move -----------------------------------------------------------------------
         for j in range(m):
             x, y, th = pose_at(pose[j, 0], pose[j, 1], pose[j, 2], plan[j, 0], plan[j, 1],
-                               plan[j, 2], a_m, w_m, w_am, gamma)
+                               plan[j, 2], a_m, w_m, w_am, min(gamma, plan[j, 3]))
             pose[j, 0], pose[j, 1], pose[j, 2] = x, y, dagl(th)
         prey_move(prey, mode, gamma, P)
         clock[CLK_PERIOD] = k + 1
 
 
-def step(world: World, k_stop: int, stop_on_capture: bool, rec: dict | None) -> int:
+def step(world: World, k_stop: int, stop_on_capture: bool, rec: dict | None,
+         disable_on_contact: bool = False) -> int:
     """Run ``world`` up to period ``k_stop`` (or capture); fill ``rec`` if given."""
     if rec is None:
         rec = _EMPTY_RECORD
     return int(run_world(
-        world.pose, world.fb, world.prey, world.rng, world.clock, world.min_dist, world.P,
-        world.pts, world.pts_kind, world.obs_near, world.obs_kind,
-        int(k_stop), bool(stop_on_capture), rec is not _EMPTY_RECORD,
+        world.pose, world.fb, world.prey, world.rng, world.clock, world.minima,
+        world.contacts, world.P, world.geo, world.pts, world.pts_body, world.pts_obs,
+        world.pts_kind, world.obs_near, world.obs_kind,
+        int(k_stop), bool(stop_on_capture), bool(disable_on_contact),
+        rec is not _EMPTY_RECORD,
         rec["robot_pose"], rec["prey_pose"], rec["radial_error"], rec["f_ab"], rec["sigma"],
         rec["neighbours"], rec["neighbour_dist"], rec["control_mode"], rec["plan"],
-        rec["prey_mode"], rec["min_robot_distance"]))
+        rec["prey_mode"], rec["min_robot_distance"], rec["obstacle_clearance"],
+        rec["prey_clearance"]))
 
 
 _EMPTY_RECORD = new_record(0, 0)

@@ -111,20 +111,21 @@ def pose_at(x0, y0, th0, turn, t_turn, v_f, a_m, w_m, w_am, t):
 
 
 def poses_at(start, plan, t, params):
-    """Vectorised :func:`pose_at` for drawing: start (..., 3), plan (..., 3), t in [0, Γ].
-
-    ``params`` is a :class:`~swarmhunt.params.Params`. Returns an array shaped like ``start``.
+    """Vectorised :func:`pose_at` for drawing: start (..., 3), plan (..., 3), t (T) a scalar
+    or an array broadcastable to start's leading shape. ``params`` is a
+    :class:`~swarmhunt.params.Params`. Returns an array shaped like ``start``.
     """
     start = np.asarray(start, dtype=float)
-    plan = np.asarray(plan, dtype=float)
-    out = np.empty(np.broadcast_shapes(start.shape, plan.shape))
-    s, p, o = start.reshape(-1, 3), np.broadcast_to(plan, out.shape).reshape(-1, 3), \
-        out.reshape(-1, 3)
+    shape = np.broadcast_shapes(start.shape, np.shape(plan))
+    s = np.broadcast_to(start, shape).reshape(-1, 3)
+    p = np.broadcast_to(np.asarray(plan, dtype=float), shape).reshape(-1, 3)
+    ts = np.broadcast_to(np.asarray(t, dtype=float), shape[:-1]).reshape(-1)
+    out = np.empty((s.shape[0], 3))
     for i in range(s.shape[0]):
-        o[i] = pose_at(s[i, 0], s[i, 1], s[i, 2], p[i, 0], p[i, 1], p[i, 2],
-                       params.robot_max_accel, params.robot_max_turn_rate,
-                       params.robot_max_turn_accel, float(t))
-    return out
+        out[i] = pose_at(s[i, 0], s[i, 1], s[i, 2], p[i, 0], p[i, 1], p[i, 2],
+                         params.robot_max_accel, params.robot_max_turn_rate,
+                         params.robot_max_turn_accel, float(ts[i]))
+    return out.reshape(shape)
 
 
 @njit(cache=True)

@@ -130,6 +130,14 @@ class Params:
     following_max_tilt: float = _p(math.pi / 4, "-", "reading (Sec 4.6: 45 deg)", "rad",
                                    0.0, math.pi / 2, "largest tilt toward/away from the "
                                    "barrier while following", hi_open=False)
+    robot_radius: float = _p(0.25, "-", "reading", "L", 0.0, INF,
+                             "robot body radius for contacts: a robot touches an obstacle "
+                             "closer than this, another robot closer than twice this")
+    prey_radius: float = _p(0.25, "-", "reading", "L", 0.0, INF,
+                            "prey body radius for its obstacle contacts")
+    boundary_resolution: float = _p(0.25, "-", "reading", "L", 0.0, INF,
+                                    "spacing of the sensed obstacle boundary points",
+                                    lo_open=True)
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -203,8 +211,11 @@ P_DISTANCE_CLAMP = 32
 P_PERCEIVE_PREY_VELOCITY = 33
 P_FOLLOWING_TILT_GAIN = 34
 P_FOLLOWING_MAX_TILT = 35
+P_ROBOT_RADIUS = 36
+P_PREY_RADIUS = 37
+P_BOUNDARY_RESOLUTION = 38
 assert all(globals()["P_" + n.upper()] == i for i, n in enumerate(FIELD_NAMES))
-P_GAMMA = 36
+P_GAMMA = 39
 N_PARAMS = P_GAMMA + 1
 assert P_GAMMA == len(FIELD_NAMES)
 

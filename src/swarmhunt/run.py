@@ -8,7 +8,11 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from .engine import CLK_CAPTURE, CLK_FB_ENTRIES, World, new_record, step
+from .engine import (
+    C_OTHER, C_OTHER_KIND, C_PERIOD, C_ROBOT, CLK_CAPTURE, CLK_CONTACTS, CLK_FB_ENTRIES,
+    CONTACT_OBSTACLE, CONTACT_ROBOT, MIN_PREY_OBSTACLE, MIN_ROBOT_OBSTACLE, World, new_record,
+    step,
+)
 from .prey import PREY_MODE_NAMES
 from .scenario import Scenario, load_scenario, validate_scenario
 
@@ -24,7 +28,8 @@ def seed_state(seed: int) -> int:
 def make_world(scenario: Scenario, seed: int) -> World:
     pose = np.array([[r.x, r.y, h] for r, h in zip(scenario.robots, scenario.robot_headings())])
     return World(pose, (scenario.prey.x, scenario.prey.y), scenario.prey.heading,
-                 scenario.model_params, scenario.control_period, seed_state(seed))
+                 scenario.model_params, scenario.control_period, seed_state(seed),
+                 scenario.obstacle_set())
 
 
 def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
@@ -51,20 +56,51 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
     world = make_world(scenario, scenario.seed)
     rec = new_record(len(scenario.robots), total)
     chunk = PROGRESS_CHUNK if progress else total
+    disable = scenario.on_collision == "disable"
     k = 0
     while True:
-        k = step(world, min(k + chunk, total), stop_on_capture, rec)
+        k = step(world, min(k + chunk, total), stop_on_capture, rec, disable)
         if progress:
             progress(k, total)
         if k >= total or (stop_on_capture and world.clock[CLK_CAPTURE] >= 0):
             break
     arrays = {name: a[: k + 1] if a.shape[0] == total + 1 else a[:k] for name, a in rec.items()}
     arrays["fb_state"] = world.fb.copy()
+    n_contacts = int(world.clock[CLK_CONTACTS])
+    arrays["contacts"] = world.contacts[:min(n_contacts, len(world.contacts))].copy()
+    obs = world.obstacles
+    arrays.update(obs.arrays())
+    kind_of = np.concatenate([[0], np.ones(len(scenario.robots), np.int64), obs.kind[obs.pts_obs]])
+    arrays["neighbour_kind"] = kind_of[arrays["neighbours"] + 1].astype(np.int8)
     capture = int(world.clock[CLK_CAPTURE])
     metrics = compute_metrics(scenario, arrays, periods=k,
                               capture_period=capture if capture >= 0 else None,
                               fb_entries=int(world.clock[CLK_FB_ENTRIES]))
+    metrics["contacts_recorded"] = len(arrays["contacts"])
+    metrics["contacts_truncated"] = n_contacts > len(world.contacts)
+    metrics["min_obstacle_clearance"] = _finite(world.minima[MIN_ROBOT_OBSTACLE])
+    metrics["prey_min_obstacle_clearance"] = _finite(world.minima[MIN_PREY_OBSTACLE])
+    metrics["obstacle_max_boundary_speed"] = [float(v) for v in obs.max_boundary_speed()]
     return Run(scenario, arrays, metrics)
+
+
+def _finite(x):
+    return float(x) if np.isfinite(x) else None
+
+
+def contact_events(contacts: np.ndarray) -> list[tuple]:
+    """Collisions as events: a contact record starts an event unless the same pair (robot,
+    other) was already in contact in the previous period. Returns (period, robot, other kind,
+    other) per event; robot -1 is the prey."""
+    last = {}
+    events = []
+    for row in contacts[np.argsort(contacts[:, C_PERIOD], kind="stable")]:
+        key = (int(row[C_ROBOT]), int(row[C_OTHER_KIND]), int(row[C_OTHER]))
+        k = int(row[C_PERIOD])
+        if last.get(key) not in (k, k - 1):
+            events.append((k, *key))
+        last[key] = k
+    return events
 
 
 def ring_gaps_deg(robot_xy: np.ndarray, prey_xy) -> np.ndarray:
@@ -79,10 +115,16 @@ def compute_metrics(scenario: Scenario, arrays: dict, periods: int,
                     capture_period: Optional[int], fb_entries: int) -> dict:
     from . import __version__
 
-    pose = arrays["robot_pose"][periods]
+    active = arrays["fb_state"][:, 4] == 0
+    if not active.any():
+        active[:] = True          # all disabled: describe where they stopped
+    pose = arrays["robot_pose"][periods][active]
     prey = arrays["prey_pose"][periods]
-    radial = arrays["radial_error"][periods]
+    radial = arrays["radial_error"][periods][active]
     gaps = ring_gaps_deg(pose[:, :2], prey[:2])
+    events = contact_events(arrays["contacts"])
+    robot_events = [e for e in events if e[0 + 1] >= 0 and e[2] == CONTACT_ROBOT]
+    obstacle_events = [e for e in events if e[1] >= 0 and e[2] == CONTACT_OBSTACLE]
     mind = arrays["min_robot_distance"]
     modes = arrays["prey_mode"]
     min_dist = float(mind.min()) if mind.size and np.isfinite(mind).any() else None
@@ -97,6 +139,11 @@ def compute_metrics(scenario: Scenario, arrays: dict, periods: int,
         ring_gap_deg_max=float(gaps.max()),
         min_robot_distance=min_dist,
         following_barriers_entries=fb_entries,
+        collisions=len(robot_events) + len(obstacle_events),
+        robot_collisions=len(robot_events),
+        obstacle_collisions=len(obstacle_events),
+        prey_obstacle_collisions=sum(1 for e in events if e[1] < 0),
+        disabled_robots=int(np.sum(arrays["fb_state"][:, 4] != 0)),
         prey_mode_periods={name: int(np.sum(modes == i))
                            for i, name in enumerate(PREY_MODE_NAMES)},
         seed=scenario.seed,
@@ -112,10 +159,14 @@ class Run:
     prey_pose (T+1, 4) x, y, heading, speed; radial_error (T+1, m) ‖p_j1‖ - c_r (Fig 6);
     f_ab (T+1, m) eq (9) (Fig 7); sigma (T+1, m, 2) deflection cosines; neighbours
     (T+1, m, 2) ids (robot index, or m + boundary point, -1 none); neighbour_dist (T+1, m, 2);
-    control_mode (T, m) 0 SVF / 1 following barriers; plan (T, m, 3) turn, turning time,
-    cruise speed (exact poses inside a period: :meth:`poses_at`); prey_mode (T,) 0 wander /
-    1 confront / 2 escape; min_robot_distance (T,) exact per period; fb_state (m, 4) final
-    following-barriers rows.
+    neighbour_kind (T+1, m, 2) k' (0 none, 1 robot, 2 static, 3 dynamic obstacle);
+    control_mode (T, m) 0 SVF / 1 following barriers / 2 disabled; plan (T, m, 4) turn,
+    turning time, cruise speed, stop time (exact poses inside a period: :meth:`poses_at`);
+    prey_mode (T,) 0 wander / 1 confront / 2 escape; min_robot_distance (T,) exact per period;
+    obstacle_clearance (T, m) and prey_clearance (T,) minimum clearance per period (inf
+    without obstacles); contacts (n, 6) period, time, robot (-1 prey), other kind (1 robot,
+    2 obstacle), other index, clearance; fb_state (m, 5) final per-robot mode rows;
+    obstacle_* the obstacles' flat arrays (``obstacles.ObstacleSet.from_arrays``).
     """
 
     def __init__(self, scenario: Scenario, arrays: dict, metrics: dict):
@@ -138,6 +189,15 @@ class Run:
     def params(self):
         return self.scenario.model_params
 
+    @property
+    def obstacles(self):
+        """The run's obstacles (``obstacles.ObstacleSet``): ``polylines_at(t)`` gives every
+        part's world vertices at time t (period k starts at t = k·Γ)."""
+        from .obstacles import ObstacleSet
+
+        return ObstacleSet.from_arrays(self.arrays, [o.name or f"{o.kind}{i + 1}" for i, o in
+                                                     enumerate(self.scenario.obstacles)])
+
     def poses_at(self, period: int, t: float) -> np.ndarray:
         """Exact robot poses (m, 3) at time t ∈ [0, Γ] into ``period`` (closed form)."""
         from .motion import poses_at
@@ -146,8 +206,9 @@ class Run:
             raise ValueError(f"period = {period}: allowed 0..{self.arrays['plan'].shape[0] - 1}")
         if not 0.0 <= t <= self.scenario.control_period:
             raise ValueError(f"t = {t}: allowed [0, {self.scenario.control_period}]")
-        return poses_at(self.arrays["robot_pose"][period], self.arrays["plan"][period], t,
-                        self.params)
+        plan = self.arrays["plan"][period]
+        return poses_at(self.arrays["robot_pose"][period], plan[:, :3],
+                        np.minimum(t, plan[:, 3]), self.params)
 
     def save(self, out_dir: str | Path, plots: bool = True) -> Path:
         """Write run.npz, metrics.json, scenario.toml (and trajectory.png) into out_dir."""

@@ -3,8 +3,8 @@
 A scenario names the arena and the run: ``name``, ``description``, ``seed``,
 ``control_period`` (Γ), ``max_periods``, a ``[params]`` table of overrides of
 :class:`~swarmhunt.params.Params`, ``[[robots]]`` (x, y, optional heading), ``[prey]``
-(x, y, optional heading) and ``obstacles`` (a list; its schema comes with the obstacles issue,
-so only an empty list is accepted now). Unknown keys and out-of-range values are errors that
+(x, y, optional heading), ``obstacles`` (a list of tables, see :mod:`swarmhunt.obstacles`)
+and ``on_collision`` (``record`` or ``disable``). Unknown keys and out-of-range values are errors that
 name the key, its path and what is allowed: a bad file never starts a run.
 """
 
@@ -15,19 +15,19 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Any, Optional
+from typing import Optional
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator
+from typing import Literal
 
+from pydantic import Field, ValidationError, create_model
+
+from .obstacles import ObstacleSet, ObstacleSpec, build_obstacles
 from .params import FIELD_NAMES, Params, _META, range_text
+from .schema import Strict as _Strict
 
 
 class ScenarioError(ValueError):
     """A scenario that cannot be used; the message names every bad field."""
-
-
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
 def _param_field(name):
@@ -74,15 +74,12 @@ class Scenario(_Strict):
     params: ParamsModel = Field(default_factory=ParamsModel)
     robots: list[RobotSpec] = Field(min_length=1)
     prey: PreySpec
-    obstacles: list[Any] = Field(default_factory=list)
+    obstacles: list[ObstacleSpec] = Field(default_factory=list)
+    on_collision: Literal["record", "disable"] = "record"
 
-    @field_validator("obstacles")
-    @classmethod
-    def _no_obstacles_yet(cls, v):
-        if v:
-            raise ValueError("obstacles are not supported yet (they arrive with the obstacles "
-                             "issue); only an empty list is accepted")
-        return v
+    def obstacle_set(self) -> ObstacleSet:
+        """The obstacles as flat kernel arrays, boundary sampled at ``boundary_resolution``."""
+        return build_obstacles(self.obstacles, self.params.boundary_resolution)
 
     @property
     def model_params(self) -> Params:

@@ -13,7 +13,7 @@ import math
 from numba import njit
 
 from .barriers import (
-    FB_COUNT, FB_DIR, FB_LATCH, FB_MODE, MODE_FOLLOW, MODE_SVF, STAY, choose_side,
+    BARRIER_ROBOT, FB_BARRIER, FB_COUNT, FB_DIR, FB_LATCH, FB_MODE, MODE_FOLLOW, MODE_SVF, STAY, choose_side,
     entry_geometry, following_step, following_velocity,
 )
 from .forces import obstacle_force, phi, target_force
@@ -96,11 +96,12 @@ N_TERMS = 10
 
 
 @njit(cache=True)
-def robot_decide(j, fb, terms, nbr, nbr_dist, vhx, vhy, P):
+def robot_decide(j, fb, terms, nbr, nbr_dist, pts_obs, vhx, vhy, P):
     """Fig 3 and eq (14): robot j's desired velocity (v_je x, v_je y) for this period.
 
-    ``terms`` is robot j's row of :func:`svf_terms` results. Updates robot j's row of ``fb``
-    (mode, side, counter, latch) and returns (vx, vy, entered), ``entered`` = 1 when
+    ``terms`` is robot j's row of :func:`svf_terms` results; ``pts_obs`` maps boundary points
+    to their obstacle. Updates robot j's row of ``fb`` (mode, side, counter, latch, barrier)
+    and returns (vx, vy, entered), ``entered`` = 1 when
     following starts this period. (vhx, vhy) is the perceived prey velocity v_h of eq (14).
     """
     yx, yy, f_t, f_ab = terms[T_YX], terms[T_YY], terms[T_FT], terms[T_FAB]
@@ -119,8 +120,11 @@ def robot_decide(j, fb, terms, nbr, nbr_dist, vhx, vhy, P):
     elif fb[j, FB_LATCH] == 0 and geom and radial >= -1.0:
         fb[j, FB_MODE] = MODE_FOLLOW
         fb[j, FB_COUNT] = 0
-        if fb[j, FB_DIR] == 0:
+        ia = nbr[j, 0]
+        barrier = BARRIER_ROBOT if ia < nbr.shape[0] else pts_obs[ia - nbr.shape[0]]
+        if fb[j, FB_DIR] == 0 or fb[j, FB_BARRIER] != barrier:
             fb[j, FB_DIR] = choose_side(nax, nay, yx, yy, yy, -yx, f_ab)
+            fb[j, FB_BARRIER] = barrier
         entered = 1
     if fb[j, FB_MODE] == MODE_FOLLOW:
         vx, vy = following_velocity(nax, nay, fb[j, FB_DIR], da, f_dis, P[P_ROBOT_MAX_SPEED],
