@@ -130,6 +130,10 @@ class Params:
     following_max_tilt: float = _p(math.pi / 4, "-", "reading (Sec 4.6: 45 deg)", "rad",
                                    0.0, math.pi / 2, "largest tilt toward/away from the "
                                    "barrier while following", hi_open=False)
+    following_behind_cosine: float = _p(0.5, "-", "reading", "-", 0.0, 1.0,
+                                        "following barriers: a period counts toward the "
+                                        "exit counter when cos(dagl(angle(p_aj) - γ_y')) "
+                                        "exceeds this (the paper prints 0)", hi_open=True)
     robot_radius: float = _p(0.25, "-", "reading", "L", 0.0, INF,
                              "robot body radius for contacts: a robot touches an obstacle "
                              "closer than this, another robot closer than twice this")
@@ -211,11 +215,12 @@ P_DISTANCE_CLAMP = 32
 P_PERCEIVE_PREY_VELOCITY = 33
 P_FOLLOWING_TILT_GAIN = 34
 P_FOLLOWING_MAX_TILT = 35
-P_ROBOT_RADIUS = 36
-P_PREY_RADIUS = 37
-P_BOUNDARY_RESOLUTION = 38
+P_FOLLOWING_BEHIND_COSINE = 36
+P_ROBOT_RADIUS = 37
+P_PREY_RADIUS = 38
+P_BOUNDARY_RESOLUTION = 39
 assert all(globals()["P_" + n.upper()] == i for i, n in enumerate(FIELD_NAMES))
-P_GAMMA = 39
+P_GAMMA = 40
 N_PARAMS = P_GAMMA + 1
 assert P_GAMMA == len(FIELD_NAMES)
 

@@ -20,7 +20,7 @@ from .forces import obstacle_force, phi, target_force
 from .params import (
     P_APPROACH_BOOST, P_APPROACH_PERIODS, P_ATTRACTION_GAIN, P_AVOID_DISTANCE_DYNAMIC,
     P_AVOID_DISTANCE_ROBOT, P_AVOID_DISTANCE_STATIC, P_DISTANCE_CLAMP, P_FOLLOWING_DISTANCE,
-    P_FOLLOWING_MAX_TILT, P_FOLLOWING_TILT_GAIN, P_HUNTING_RADIUS, P_REPULSION_EXPONENT_DYNAMIC,
+    P_FOLLOWING_BEHIND_COSINE, P_FOLLOWING_MAX_TILT, P_FOLLOWING_TILT_GAIN, P_HUNTING_RADIUS, P_REPULSION_EXPONENT_DYNAMIC,
     P_REPULSION_EXPONENT_ROBOT, P_REPULSION_EXPONENT_STATIC, P_REPULSION_GAIN,
     P_ROBOT_MAX_SPEED,
 )
@@ -110,8 +110,10 @@ def robot_decide(j, fb, terms, nbr, nbr_dist, pts_obs, vhx, vhy, P):
     da, db = nbr_dist[j, 0], nbr_dist[j, 1]
     radial = terms[T_DIST] - P[P_HUNTING_RADIUS]
     geom = entry_geometry(da, db, dab, f_dis)
-    behind = nbr[j, 0] >= 0 and nax * yx + nay * yy > 0.0
-    if fb[j, FB_LATCH] == 1 and (not geom or not behind):
+    cos_a = nax * yx + nay * yy          # cos(dagl(angle(p_aj) - γ_y'))
+    behind = nbr[j, 0] >= 0 and cos_a > P[P_FOLLOWING_BEHIND_COSINE]
+    in_front = nbr[j, 0] >= 0 and cos_a <= 0.0
+    if fb[j, FB_LATCH] == 1 and (not geom or in_front):
         fb[j, FB_LATCH] = 0
     entered = 0
     if fb[j, FB_MODE] == MODE_FOLLOW:
