@@ -12,11 +12,12 @@ except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
 __all__ = ["Params", "Run", "Scenario", "ScenarioError", "load_run", "load_scenario",
-           "simulate", "__version__"]
+           "simulate", "simulate_batch", "__version__"]
 
 _LAZY = {
     "Params": "params", "Scenario": "scenario", "ScenarioError": "scenario",
     "load_scenario": "scenario", "simulate": "run", "Run": "run", "load_run": "run",
+    "simulate_batch": "batch",
 }
 
 

@@ -16,7 +16,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .geometry import M_OMEGA, M_VX, M_VY, obstacle_distance, path_obstacle_clearance_static
+from .geometry import (
+    M_OMEGA, M_VX, M_VY, body_to_world, obstacle_distance, path_obstacle_clearance_static,
+)
 from .motion import pose_at
 
 N_SAMPLES = 16
@@ -95,18 +97,26 @@ def _first_below(x0, y0, th0, plan, o, t0, t_star, level, gamma, geo, kin):
 
 
 @njit(cache=True)
-def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, kin):
+def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, kin):
     """Robot's minimum clearance (L) to every obstacle over one period starting at time t0.
 
     Returns (clearance, obstacle index of the minimum, contact time or -1, contact obstacle):
-    the contact is the earliest instant the clearance drops below 0, if it does.
+    the contact is the earliest instant the clearance drops below 0, if it does. Obstacles
+    whose bounding circle (``bounds``: centre, radius, centre speed) keeps them farther than
+    both the best so far and the contact distance are skipped: the result is unchanged.
     """
     verts, part_start, part_closed, obs_part_start, motion = geo
     a_m, w_m, w_am = kin
     x1, y1, _ = pose_at(x0, y0, th0, plan[0], plan[1], plan[2], a_m, w_m, w_am, gamma)
+    reach = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
     best, best_o = math.inf, -1
     t_hit, o_hit = -1.0, -1
     for o in range(motion.shape[0]):
+        cx, cy = body_to_world(bounds[o, 0], bounds[o, 1], motion, o, t0)
+        lb = math.sqrt((cx - x0) ** 2 + (cy - y0) ** 2) - bounds[o, 2] - reach - \
+            bounds[o, 3] * gamma
+        if lb >= best and lb >= radius:
+            continue
         if is_moving(motion, o):
             d, t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)
         else:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .barriers import BARRIER_NONE, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, N_FB
 from .collisions import (
@@ -30,12 +30,13 @@ from .prey import (
     N_PREY, PREY_HEADING, PREY_PREV_X, PREY_PREV_Y, PREY_SPEED, PREY_WANDER, PREY_X,
     PREY_Y, next_uniform, prey_advance, prey_decide, prey_move,
 )
-from .sensing import nearest_two
+from .sensing import GRID_MIN_OBJECTS, build_grid, nearest_two, nearest_two_grid, robots_near
 from .svf import N_TERMS, T_DIST, T_FAB, T_SIGA, T_SIGB, robot_decide, svf_terms
 
 # Layout of the int64 clock vector of a world.
 CLK_PERIOD, CLK_CAPTURE, CLK_FB_ENTRIES, CLK_CONTACTS = 0, 1, 2, 3
-N_CLOCK = 4
+CLK_WANDER, CLK_CONFRONT, CLK_ESCAPE = 4, 5, 6   # periods the prey spent in each mode
+N_CLOCK = 7
 # Layout of the float64 running minima of a world.
 MIN_ROBOT_ROBOT, MIN_ROBOT_OBSTACLE, MIN_PREY_OBSTACLE = 0, 1, 2
 # Columns of a contact record: period, time into the period (T), robot (-1: the prey),
@@ -50,8 +51,8 @@ class World:
     pose (m, 3) float64: robot x, y, θ · fb (m, 5) int64: following-barriers mode, side,
     counter, latch, disabled · prey (8,) float64: x, y, heading, speed, wandering heading θ_o,
     position at the previous period start, mode · rng (1,) uint64: SplitMix64 state ·
-    clock (4,) int64: period counter n_c, first capture period (-1 none), following-barriers
-    entries, contacts · minima (3,) float64: robot-robot distance, robot-obstacle clearance,
+    clock (7,) int64: period counter n_c, first capture period (-1 none), following-barriers
+    entries, contacts, periods in each prey mode · minima (3,) float64: robot-robot distance, robot-obstacle clearance,
     prey-obstacle clearance so far · contacts (C, 6) float64 records · P: parameter vector.
     Obstacles: ``geo`` (verts, part_start, part_closed, obs_part_start, motion), the sampled
     boundary points (pts_body, pts_obs, pts_kind; pts = their world positions now), obs_kind,
@@ -72,7 +73,7 @@ class World:
         self.prey[[PREY_Y, PREY_PREV_Y]] = prey_xy[1]
         self.prey[[PREY_HEADING, PREY_WANDER]] = prey_heading
         self.prey[PREY_SPEED] = params.prey_walk_speed
-        self.clock = np.array([0, -1, 0, 0], dtype=np.int64)
+        self.clock = np.array([0, -1, 0, 0, 0, 0, 0], dtype=np.int64)
         self.minima = np.full(3, math.inf)
         self.contacts = np.zeros((max_contacts, 6))
         self.P = params.to_array(control_period)
@@ -87,6 +88,7 @@ class World:
         self.pts_kind = obstacles.kind[obstacles.pts_obs]
         self.pts = obstacles.pts_body.copy()   # static obstacles: body = world coordinates
         self.obs_near = np.zeros((obstacles.count, 2))
+        self.obs_bound = obstacles.bounds()
 
 
 def new_record(m, periods):
@@ -141,38 +143,109 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
 
 
 @njit(cache=True)
-def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, pts, pts_body, pts_obs,
-              pts_kind, obs_near, obs_kind, k_stop, stop_on_capture, disable_on_contact,
-              record, r_pose, r_prey, r_radial, r_fab, r_sigma, r_nbr, r_nbr_dist, r_mode,
-              r_plan, r_prey_mode, r_mind, r_clear, r_prey_clear):
+def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin, use_grid,
+                         grid, cell_start, items, cand, contacts, clock, k, t_contact):
+    """Exact minimum robot-robot distance over the period from the plans (eqs 12-16), and
+    every robot-robot contact (centres closer than 2·radius). Pairs that cannot come closer
+    than the best so far are skipped; with the grid only nearby pairs are visited."""
+    m = pose.shape[0]
+    best = math.inf
+    s_max = 0.0
+    for i in range(m):
+        s_max = max(s_max, travel(gamma - plan[i, 1], plan[i, 2], a_m))
+    reach = math.inf
+    if use_grid:                     # an upper bound on the minimum: any start distance
+        ub = math.inf
+        if m >= 2:
+            ub = math.sqrt((pose[0, 0] - pose[1, 0]) ** 2 + (pose[0, 1] - pose[1, 1]) ** 2)
+        for j in range(m):
+            for c in range(2):
+                if 0 <= nbr[j, c] < m:
+                    ub = min(ub, nbr_dist[j, c])
+        reach = max(ub, 2.0 * radius) + 2.0 * s_max
+    for i in range(m):
+        si = travel(gamma - plan[i, 1], plan[i, 2], a_m)
+        n = m - i - 1
+        if use_grid:
+            n = robots_near(i, reach, pose, grid, cell_start, items, cand)
+            if n > cand.shape[0]:
+                use_i_grid = False
+                n = m - i - 1
+            else:
+                use_i_grid = True
+        else:
+            use_i_grid = False
+        for q in range(n):
+            j = cand[q] if use_i_grid else i + 1 + q
+            d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
+            if d0 < best:
+                best = d0
+            sj = travel(gamma - plan[j, 1], plan[j, 2], a_m)
+            if d0 - si - sj < max(best, 2.0 * radius):
+                d = min_distance_in_period(pose[i, 0], pose[i, 1], pose[i, 2], plan[i],
+                                           pose[j, 0], pose[j, 1], pose[j, 2], plan[j],
+                                           gamma, a_m)
+                if d < best:
+                    best = d
+                if d < 2.0 * radius and not (fb[i, FB_DISABLED] and fb[j, FB_DISABLED]):
+                    tc = pair_contact_time(pose[i], pose[j], plan[i], plan[j], 2.0 * radius,
+                                           gamma, kin)
+                    _add_contact(contacts, clock, k, tc, i, CONTACT_ROBOT, j, d - 2.0 * radius)
+                    for r in (i, j):
+                        if t_contact[r] < 0.0 or tc < t_contact[r]:
+                            t_contact[r] = tc
+    return best
+
+
+@njit(cache=True)
+def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts, pts_body,
+              pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
+              disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab, r_sigma,
+              r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear, r_prey_clear):
     """Step one world from its current period until period ``k_stop`` or capture (Fig 4).
 
-    Records state k (when ``record``) and applies the termination test before deciding, so
-    calling again from the returned period repeats nothing but that state's (pure) sensing.
-    Returns the period counter reached.
+    Records state k and period k in row k // rec_every when ``record`` and k is a multiple
+    of ``rec_every``, and applies the termination test before deciding, so calling again from
+    the returned period repeats nothing but that state's (pure) sensing. Returns the period
+    counter reached.
     """
     m = pose.shape[0]
     n_obs = obs_kind.shape[0]
+    n_all = m + pts.shape[0]
     nbr = np.empty((m, 2), dtype=np.int64)
     nbr_dist = np.empty((m, 2))
     terms = np.empty((m, N_TERMS))
     plan = np.empty((m, 4))
     t_contact = np.empty(m)
     prey_dist = np.empty(N_SAMPLES + 1)
+    use_grid = n_all >= GRID_MIN_OBJECTS
+    g_n = n_all if use_grid else 0
+    cell_start = np.empty(4 * g_n + 17, dtype=np.int64)
+    items = np.empty(g_n, dtype=np.int64)
+    cell_of = np.empty(g_n, dtype=np.int64)
+    cand = np.empty(4096 if use_grid else 0, dtype=np.int64)
+    grid = (0.0, 0.0, 1.0, 1, 1)
     gamma = P[P_GAMMA]
     c_r = P[P_HUNTING_RADIUS]
+    s_r = P[P_ROBOT_SENSING_RADIUS]
     a_m, w_m, w_am = P[P_ROBOT_MAX_ACCEL], P[P_ROBOT_MAX_TURN_RATE], P[P_ROBOT_MAX_TURN_ACCEL]
     kin = (a_m, w_m, w_am)
     radius = P[P_ROBOT_RADIUS]
     while True:
         k = clock[CLK_PERIOD]
+        row = k // rec_every if record and k % rec_every == 0 else -1
         t0 = k * gamma                       # exact time of this period's start
         if n_obs > 0:
             _obstacles_at(t0, pts, pts_body, pts_obs, geo, prey, obs_near)
         tx, ty = prey[PREY_X], prey[PREY_Y]
         done = True
-        for j in range(m):
-            nearest_two(j, pose, pts, pts_kind, P[P_ROBOT_SENSING_RADIUS], nbr, nbr_dist)
+        if use_grid:
+            grid = build_grid(pose, pts, cell_start, items, cell_of)
+            for j in range(m):
+                nearest_two_grid(j, pose, pts, s_r, grid, cell_start, items, nbr, nbr_dist)
+        else:
+            for j in range(m):
+                nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist)
         for j in range(m):
             t = svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, k, P)
             for c in range(N_TERMS):
@@ -184,27 +257,28 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, pts, pts_bod
                 if nbr[j, 1] >= 0 and \
                         abs(nbr_dist[j, 0] - nbr_dist[j, 1]) >= P[P_NEIGHBOUR_TOLERANCE]:
                     done = False
-            if record:
-                r_radial[k, j] = radial
-                r_fab[k, j] = terms[j, T_FAB]
-                r_sigma[k, j, 0] = terms[j, T_SIGA]
-                r_sigma[k, j, 1] = terms[j, T_SIGB]
+            if row >= 0:
+                r_radial[row, j] = radial
+                r_fab[row, j] = terms[j, T_FAB]
+                r_sigma[row, j, 0] = terms[j, T_SIGA]
+                r_sigma[row, j, 1] = terms[j, T_SIGB]
                 for c in range(2):
-                    r_nbr[k, j, c] = nbr[j, c]
-                    r_nbr_dist[k, j, c] = nbr_dist[j, c]
-                    r_pose[k, j, c] = pose[j, c]
-                r_pose[k, j, 2] = pose[j, 2]
-        if record:
-            r_prey[k, 0] = tx
-            r_prey[k, 1] = ty
-            r_prey[k, 2] = prey[PREY_HEADING]
-            r_prey[k, 3] = prey[PREY_SPEED]
+                    r_nbr[row, j, c] = nbr[j, c]
+                    r_nbr_dist[row, j, c] = nbr_dist[j, c]
+                    r_pose[row, j, c] = pose[j, c]
+                r_pose[row, j, 2] = pose[j, 2]
+        if row >= 0:
+            r_prey[row, 0] = tx
+            r_prey[row, 1] = ty
+            r_prey[row, 2] = prey[PREY_HEADING]
+            r_prey[row, 3] = prey[PREY_SPEED]
         if done and clock[CLK_CAPTURE] < 0:
             clock[CLK_CAPTURE] = k
         if k >= k_stop or (stop_on_capture and clock[CLK_CAPTURE] >= 0):
             return k
         # --- decide ---------------------------------------------------------------------
         mode = prey_decide(prey, pose, obs_near, obs_kind, P, rng)
+        clock[CLK_WANDER + mode] += 1
         vhx, vhy = 0.0, 0.0
         if P[P_PERCEIVE_PREY_VELOCITY] != 0.0:
             vhx = (tx - prey[PREY_PREV_X]) / gamma
@@ -222,37 +296,19 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, pts, pts_bod
                             gamma, w_m, w_am, P[P_ROBOT_MAX_SPEED], a_m)
             plan[j, 0], plan[j, 1], plan[j, 2] = p
         # --- exact minimum robot-robot distance over the period, robot contacts ------------
-        best = math.inf
-        for i in range(m):
-            si = travel(gamma - plan[i, 1], plan[i, 2], a_m)
-            for j in range(i + 1, m):
-                d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
-                if d0 < best:
-                    best = d0
-                sj = travel(gamma - plan[j, 1], plan[j, 2], a_m)
-                if d0 - si - sj < max(best, 2.0 * radius):
-                    d = min_distance_in_period(pose[i, 0], pose[i, 1], pose[i, 2], plan[i],
-                                               pose[j, 0], pose[j, 1], pose[j, 2], plan[j],
-                                               gamma, a_m)
-                    if d < best:
-                        best = d
-                    if d < 2.0 * radius and not (fb[i, FB_DISABLED] and fb[j, FB_DISABLED]):
-                        tc = pair_contact_time(pose[i], pose[j], plan[i], plan[j],
-                                               2.0 * radius, gamma, kin)
-                        _add_contact(contacts, clock, k, tc, i, CONTACT_ROBOT, j,
-                                     d - 2.0 * radius)
-                        for r in (i, j):
-                            if t_contact[r] < 0.0 or tc < t_contact[r]:
-                                t_contact[r] = tc
+        best = _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
+                                    use_grid, grid, cell_start, items, cand, contacts, clock,
+                                    k, t_contact)
         if best < minima[MIN_ROBOT_ROBOT]:
             minima[MIN_ROBOT_ROBOT] = best
         # --- clearances to the exact obstacle geometry, obstacle contacts ----------------
         if n_obs > 0:
             for j in range(m):
                 cl, o_min, tc, o_hit = robot_obstacle_clearance(
-                    pose[j, 0], pose[j, 1], pose[j, 2], plan[j], t0, gamma, radius, geo, kin)
-                if record:
-                    r_clear[k, j] = cl
+                    pose[j, 0], pose[j, 1], pose[j, 2], plan[j], t0, gamma, radius, geo,
+                    obs_bound, kin)
+                if row >= 0:
+                    r_clear[row, j] = cl
                 if cl < minima[MIN_ROBOT_OBSTACLE]:
                     minima[MIN_ROBOT_OBSTACLE] = cl
                 if tc >= 0.0 and fb[j, FB_DISABLED] == 0:
@@ -263,8 +319,8 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, pts, pts_bod
                 prey_dist[i] = prey_advance(prey[PREY_SPEED], mode, gamma * i / N_SAMPLES, P)[0]
             pc = prey_obstacle_clearance(tx, ty, prey[PREY_HEADING], prey_dist, t0, gamma,
                                          P[P_PREY_RADIUS], geo)
-            if record:
-                r_prey_clear[k] = pc
+            if row >= 0:
+                r_prey_clear[row] = pc
             if pc < minima[MIN_PREY_OBSTACLE]:
                 minima[MIN_PREY_OBSTACLE] = pc
             if pc < 0.0:
@@ -275,13 +331,13 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, pts, pts_bod
                     fb[j, FB_DISABLED] = 1           # stops where it is, from now on inert
                     fb[j, FB_MODE] = MODE_DISABLED
                     plan[j, 3] = t_contact[j]
-        if record:
-            r_prey_mode[k] = mode
-            r_mind[k] = best
+        if row >= 0:
+            r_prey_mode[row] = mode
+            r_mind[row] = best
             for j in range(m):
-                r_mode[k, j] = fb[j, FB_MODE]
+                r_mode[row, j] = fb[j, FB_MODE]
                 for c in range(4):
-                    r_plan[k, j, c] = plan[j, c]
+                    r_plan[row, j, c] = plan[j, c]
         # --- move -----------------------------------------------------------------------
         for j in range(m):
             x, y, th = pose_at(pose[j, 0], pose[j, 1], pose[j, 2], plan[j, 0], plan[j, 1],
@@ -292,16 +348,17 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, pts, pts_bod
 
 
 def step(world: World, k_stop: int, stop_on_capture: bool, rec: dict | None,
-         disable_on_contact: bool = False) -> int:
-    """Run ``world`` up to period ``k_stop`` (or capture); fill ``rec`` if given."""
+         disable_on_contact: bool = False, rec_every: int = 1) -> int:
+    """Run ``world`` up to period ``k_stop`` (or capture); fill ``rec`` if given, one row
+    every ``rec_every`` periods."""
     if rec is None:
         rec = _EMPTY_RECORD
     return int(run_world(
         world.pose, world.fb, world.prey, world.rng, world.clock, world.minima,
-        world.contacts, world.P, world.geo, world.pts, world.pts_body, world.pts_obs,
-        world.pts_kind, world.obs_near, world.obs_kind,
+        world.contacts, world.P, world.geo, world.obs_bound, world.pts, world.pts_body,
+        world.pts_obs, world.pts_kind, world.obs_near, world.obs_kind,
         int(k_stop), bool(stop_on_capture), bool(disable_on_contact),
-        rec is not _EMPTY_RECORD,
+        rec is not _EMPTY_RECORD, int(rec_every),
         rec["robot_pose"], rec["prey_pose"], rec["radial_error"], rec["f_ab"], rec["sigma"],
         rec["neighbours"], rec["neighbour_dist"], rec["control_mode"], rec["plan"],
         rec["prey_mode"], rec["min_robot_distance"], rec["obstacle_clearance"],
@@ -309,3 +366,24 @@ def step(world: World, k_stop: int, stop_on_capture: bool, rec: dict | None,
 
 
 _EMPTY_RECORD = new_record(0, 0)
+
+
+def _batch_body(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts, pts_body,
+                pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
+                disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab,
+                r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear,
+                r_prey_clear):
+    """Step W independent worlds (leading axis w of every state array) with the very same
+    :func:`run_world`; record arrays have a leading world axis too (length 1 when not
+    recording)."""
+    for w in prange(pose.shape[0]):
+        i = np.int64(w) * np.int64(record)    # the world's record row, 0 when off
+        run_world(pose[w], fb[w], prey[w], rng[w], clock[w], minima[w], contacts[w], P[w], geo,
+                  obs_bound, pts[w], pts_body, pts_obs, pts_kind, obs_near[w], obs_kind,
+                  k_stop, stop_on_capture, disable_on_contact, record, rec_every, r_pose[i],
+                  r_prey[i], r_radial[i], r_fab[i], r_sigma[i], r_nbr[i], r_nbr_dist[i],
+                  r_mode[i], r_plan[i], r_prey_mode[i], r_mind[i], r_clear[i], r_prey_clear[i])
+
+
+run_batch_serial = njit(cache=True)(_batch_body)
+run_batch_parallel = njit(cache=True, parallel=True)(_batch_body)

@@ -179,6 +179,19 @@ class ObstacleSet:
             out[o] = math.hypot(*self.motion[o, 2:4]) + abs(self.motion[o, 4]) * r
         return out
 
+    def bounds(self) -> np.ndarray:
+        """Per obstacle a bounding circle in body coordinates: centre x, y, radius R (L), and
+        the largest speed of that centre (L/T). Rigid motion keeps every point within R."""
+        out = np.zeros((self.count, 4))
+        for o in range(self.count):
+            v = self.verts[self.part_start[self.obs_part_start[o]]:
+                           self.part_start[self.obs_part_start[o + 1]]]
+            c = v.mean(axis=0)
+            out[o, :2] = c
+            out[o, 2] = float(np.max(np.hypot(*(v - c).T))) * (1 + 1e-12) + 1e-12
+            out[o, 3] = math.hypot(*self.motion[o, 2:4]) + abs(self.motion[o, 4]) * math.hypot(*c)
+        return out
+
     def polylines_at(self, t: float) -> list[tuple[int, np.ndarray, bool]]:
         """World vertices of every part at time t: (obstacle index, (n, 2), closed)."""
         out = []

@@ -8,12 +8,13 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from .barriers import FB_DISABLED
 from .engine import (
     C_OTHER, C_OTHER_KIND, C_PERIOD, C_ROBOT, CLK_CAPTURE, CLK_CONTACTS, CLK_FB_ENTRIES,
-    CONTACT_OBSTACLE, CONTACT_ROBOT, MIN_PREY_OBSTACLE, MIN_ROBOT_OBSTACLE, World, new_record,
-    step,
+    CLK_PERIOD, CLK_WANDER, CONTACT_OBSTACLE, CONTACT_ROBOT, MIN_PREY_OBSTACLE,
+    MIN_ROBOT_OBSTACLE, MIN_ROBOT_ROBOT, World, new_record, step,
 )
-from .prey import PREY_MODE_NAMES
+from .prey import PREY_MODE_NAMES, PREY_X, PREY_Y
 from .scenario import Scenario, load_scenario, validate_scenario
 
 # Periods per compiled call when a progress callback is given.
@@ -32,16 +33,7 @@ def make_world(scenario: Scenario, seed: int) -> World:
                  scenario.obstacle_set())
 
 
-def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
-             periods: Optional[int] = None, stop_on_capture: bool = True,
-             progress: Optional[Callable[[int, int], None]] = None) -> "Run":
-    """Run one episode of ``scenario`` (a :class:`Scenario`, built-in name or path).
-
-    seed: overrides the scenario's seed (≥ 0). periods: the period limit (default the
-    scenario's ``max_periods``). stop_on_capture: stop at the first period that passes the
-    termination test (Fig 4); otherwise run all periods and still record the first capture.
-    progress: called as ``progress(periods_done, periods_total)``.
-    """
+def _resolve(scenario, seed=None, periods=None) -> Scenario:
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     changes = {}
@@ -51,10 +43,25 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
         changes["max_periods"] = periods
     if changes:
         scenario = scenario.with_changes(**changes)
-    scenario = scenario.resolved()
+    return scenario.resolved()
+
+
+def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
+             periods: Optional[int] = None, stop_on_capture: bool = True,
+             progress: Optional[Callable[[int, int], None]] = None,
+             record: bool = True) -> "Run":
+    """Run one episode of ``scenario`` (a :class:`Scenario`, built-in name or path).
+
+    seed: overrides the scenario's seed (≥ 0). periods: the period limit (default the
+    scenario's ``max_periods``). stop_on_capture: stop at the first period that passes the
+    termination test (Fig 4); otherwise run all periods and still record the first capture.
+    progress: called as ``progress(periods_done, periods_total)``. record: keep the
+    per-period arrays (False: metrics and the final state only, for large worlds).
+    """
+    scenario = _resolve(scenario, seed, periods)
     total = scenario.max_periods
     world = make_world(scenario, scenario.seed)
-    rec = new_record(len(scenario.robots), total)
+    rec = new_record(len(scenario.robots), total) if record else None
     chunk = PROGRESS_CHUNK if progress else total
     disable = scenario.on_collision == "disable"
     k = 0
@@ -64,24 +71,23 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
             progress(k, total)
         if k >= total or (stop_on_capture and world.clock[CLK_CAPTURE] >= 0):
             break
-    arrays = {name: a[: k + 1] if a.shape[0] == total + 1 else a[:k] for name, a in rec.items()}
+    arrays = {}
+    if record:
+        arrays = {name: a[: k + 1] if a.shape[0] == total + 1 else a[:k]
+                  for name, a in rec.items()}
+        kind_of = np.concatenate([[0], np.ones(len(scenario.robots), np.int64),
+                                  world.obs_kind[world.pts_obs]])
+        arrays["neighbour_kind"] = kind_of[arrays["neighbours"] + 1].astype(np.int8)
+    arrays["final_pose"] = world.pose.copy()
     arrays["fb_state"] = world.fb.copy()
-    n_contacts = int(world.clock[CLK_CONTACTS])
-    arrays["contacts"] = world.contacts[:min(n_contacts, len(world.contacts))].copy()
-    obs = world.obstacles
-    arrays.update(obs.arrays())
-    kind_of = np.concatenate([[0], np.ones(len(scenario.robots), np.int64), obs.kind[obs.pts_obs]])
-    arrays["neighbour_kind"] = kind_of[arrays["neighbours"] + 1].astype(np.int8)
-    capture = int(world.clock[CLK_CAPTURE])
-    metrics = compute_metrics(scenario, arrays, periods=k,
-                              capture_period=capture if capture >= 0 else None,
-                              fb_entries=int(world.clock[CLK_FB_ENTRIES]))
-    metrics["contacts_recorded"] = len(arrays["contacts"])
-    metrics["contacts_truncated"] = n_contacts > len(world.contacts)
-    metrics["min_obstacle_clearance"] = _finite(world.minima[MIN_ROBOT_OBSTACLE])
-    metrics["prey_min_obstacle_clearance"] = _finite(world.minima[MIN_PREY_OBSTACLE])
-    metrics["obstacle_max_boundary_speed"] = [float(v) for v in obs.max_boundary_speed()]
-    return Run(scenario, arrays, metrics)
+    arrays["contacts"] = world_contacts(world).copy()
+    arrays.update(world.obstacles.arrays())
+    return Run(scenario, arrays, world_metrics(scenario, world))
+
+
+def world_contacts(world) -> np.ndarray:
+    """The contact records a world kept (the buffer may have overflowed: see metrics)."""
+    return world.contacts[:min(int(world.clock[CLK_CONTACTS]), len(world.contacts))]
 
 
 def _finite(x):
@@ -111,40 +117,46 @@ def ring_gaps_deg(robot_xy: np.ndarray, prey_xy) -> np.ndarray:
     return np.degrees(np.diff(np.concatenate([ang, ang[:1] + 2 * np.pi])))
 
 
-def compute_metrics(scenario: Scenario, arrays: dict, periods: int,
-                    capture_period: Optional[int], fb_entries: int) -> dict:
+def world_metrics(scenario: Scenario, world) -> dict:
+    """The metrics of a world in its current state (``metrics.json``; batches use the same)."""
     from . import __version__
 
-    active = arrays["fb_state"][:, 4] == 0
+    fb = world.fb
+    active = fb[:, FB_DISABLED] == 0
     if not active.any():
-        active[:] = True          # all disabled: describe where they stopped
-    pose = arrays["robot_pose"][periods][active]
-    prey = arrays["prey_pose"][periods]
-    radial = arrays["radial_error"][periods][active]
-    gaps = ring_gaps_deg(pose[:, :2], prey[:2])
-    events = contact_events(arrays["contacts"])
-    robot_events = [e for e in events if e[0 + 1] >= 0 and e[2] == CONTACT_ROBOT]
+        active = np.ones_like(active)     # all disabled: describe where they stopped
+    x, y = world.pose[active, 0], world.pose[active, 1]
+    tx, ty = world.prey[PREY_X], world.prey[PREY_Y]
+    radial = np.sqrt((tx - x) ** 2 + (ty - y) ** 2) - scenario.params.hunting_radius
+    gaps = ring_gaps_deg(np.column_stack([x, y]), (tx, ty))
+    contacts = world_contacts(world)
+    events = contact_events(contacts)
+    robot_events = [e for e in events if e[1] >= 0 and e[2] == CONTACT_ROBOT]
     obstacle_events = [e for e in events if e[1] >= 0 and e[2] == CONTACT_OBSTACLE]
-    mind = arrays["min_robot_distance"]
-    modes = arrays["prey_mode"]
-    min_dist = float(mind.min()) if mind.size and np.isfinite(mind).any() else None
+    clock = world.clock
+    capture = int(clock[CLK_CAPTURE])
     return dict(
         scenario=scenario.name,
-        captured=capture_period is not None,
-        capture_period=capture_period,
-        periods=int(periods),
+        captured=capture >= 0,
+        capture_period=capture if capture >= 0 else None,
+        periods=int(clock[CLK_PERIOD]),
         robots=len(scenario.robots),
         radius_error_max=float(np.max(np.abs(radial))),
         ring_gap_deg_min=float(gaps.min()),
         ring_gap_deg_max=float(gaps.max()),
-        min_robot_distance=min_dist,
-        following_barriers_entries=fb_entries,
+        min_robot_distance=_finite(world.minima[MIN_ROBOT_ROBOT]),
+        following_barriers_entries=int(clock[CLK_FB_ENTRIES]),
         collisions=len(robot_events) + len(obstacle_events),
         robot_collisions=len(robot_events),
         obstacle_collisions=len(obstacle_events),
         prey_obstacle_collisions=sum(1 for e in events if e[1] < 0),
-        disabled_robots=int(np.sum(arrays["fb_state"][:, 4] != 0)),
-        prey_mode_periods={name: int(np.sum(modes == i))
+        disabled_robots=int(np.sum(~(fb[:, FB_DISABLED] == 0))),
+        min_obstacle_clearance=_finite(world.minima[MIN_ROBOT_OBSTACLE]),
+        prey_min_obstacle_clearance=_finite(world.minima[MIN_PREY_OBSTACLE]),
+        obstacle_max_boundary_speed=[float(v) for v in world.obstacles.max_boundary_speed()],
+        contacts_recorded=len(contacts),
+        contacts_truncated=bool(clock[CLK_CONTACTS] > len(world.contacts)),
+        prey_mode_periods={name: int(clock[CLK_WANDER + i])
                            for i, name in enumerate(PREY_MODE_NAMES)},
         seed=scenario.seed,
         control_period=scenario.control_period,

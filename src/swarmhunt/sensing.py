@@ -67,3 +67,120 @@ def object_kind(i, m, pts_kind):
     if i < m:
         return KIND_ROBOT
     return pts_kind[i - m]
+
+
+# --- uniform grid (counting sort) for large worlds ----------------------------------------
+# Worlds with at least this many objects (robots + boundary points) use the grid; it returns
+# exactly what the brute-force search returns (same distances, ties to the lower id).
+GRID_MIN_OBJECTS = 256
+
+
+@njit(cache=True)
+def build_grid(pose, pts, cell_start, items, cell_of):
+    """Bucket every object (robots, then boundary points) into a uniform grid by counting
+    sort. ``cell_start`` must hold at least 4·n + 17 entries and ``items``/``cell_of`` n.
+
+    Returns (x0, y0, h, nx, ny): grid origin, cell size (L) and shape. The cell size is about
+    the mean spacing of the objects (so a cell holds one or two of them), enlarged if needed
+    so that nx·ny ≤ 4·n + 16. O(n).
+    """
+    m = pose.shape[0]
+    n = m + pts.shape[0]
+    x0, y0, x1, y1 = math.inf, math.inf, -math.inf, -math.inf
+    for i in range(n):
+        x, y = (pose[i, 0], pose[i, 1]) if i < m else (pts[i - m, 0], pts[i - m, 1])
+        x0, y0, x1, y1 = min(x0, x), min(y0, y), max(x1, x), max(y1, y)
+    w, hgt = max(x1 - x0, 1e-9), max(y1 - y0, 1e-9)
+    h = max(math.sqrt(w * hgt / n), 1e-6)
+    while True:
+        nx = int(w / h) + 1
+        ny = int(hgt / h) + 1
+        if nx * ny <= 4 * n + 16:
+            break
+        h *= 1.5
+    nc = nx * ny
+    for c in range(nc + 1):
+        cell_start[c] = 0
+    for i in range(n):
+        x, y = (pose[i, 0], pose[i, 1]) if i < m else (pts[i - m, 0], pts[i - m, 1])
+        c = min(int((x - x0) / h), nx - 1) + nx * min(int((y - y0) / h), ny - 1)
+        cell_of[i] = c
+        cell_start[c + 1] += 1
+    for c in range(nc):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:nc].copy()
+    for i in range(n):          # ascending ids within each cell
+        c = cell_of[i]
+        items[fill[c]] = i
+        fill[c] += 1
+    return x0, y0, h, nx, ny
+
+
+@njit(cache=True)
+def nearest_two_grid(j, pose, pts, s_r, grid, cell_start, items, nbr, nbr_dist):
+    """:func:`nearest_two` through the grid: rings of cells around robot j are searched
+    outward until no unsearched cell can hold an object nearer than the second found."""
+    x0, y0, h, nx, ny = grid
+    m = pose.shape[0]
+    xj, yj = pose[j, 0], pose[j, 1]
+    cx = min(int((xj - x0) / h), nx - 1)
+    cy = min(int((yj - y0) / h), ny - 1)
+    i0, i1 = -1, -1
+    d0, d1 = math.inf, math.inf
+    r = 0
+    rmax = max(max(cx, nx - 1 - cx), max(cy, ny - 1 - cy))
+    while r <= rmax:
+        for gy in range(cy - r, cy + r + 1):
+            if gy < 0 or gy >= ny:
+                continue
+            edge = gy == cy - r or gy == cy + r
+            step = 1 if edge else 2 * r
+            gx = cx - r
+            while gx <= cx + r:
+                if 0 <= gx < nx:
+                    c = gx + nx * gy
+                    for q in range(cell_start[c], cell_start[c + 1]):
+                        i = items[q]
+                        if i == j:
+                            continue
+                        if i < m:
+                            dx, dy = pose[i, 0] - xj, pose[i, 1] - yj
+                        else:
+                            dx, dy = pts[i - m, 0] - xj, pts[i - m, 1] - yj
+                        d = math.sqrt(dx * dx + dy * dy)
+                        if d > s_r:
+                            continue
+                        if d < d0 or (d == d0 and i < i0):
+                            i1, d1 = i0, d0
+                            i0, d0 = i, d
+                        elif d < d1 or (d == d1 and i < i1):
+                            i1, d1 = i, d
+                gx += step
+        # every unsearched object is at least r·h from robot j (strict: ties to lower ids)
+        if d1 < r * h or r * h > s_r:
+            break
+        r += 1
+    nbr[j, 0], nbr[j, 1] = i0, i1
+    nbr_dist[j, 0], nbr_dist[j, 1] = d0, d1
+
+
+@njit(cache=True)
+def robots_near(i, radius, pose, grid, cell_start, items, out):
+    """Robot ids j > i within ``radius`` (L) of robot i's cell neighbourhood, into ``out``;
+    returns their count (a superset: callers measure the distances)."""
+    x0, y0, h, nx, ny = grid
+    m = pose.shape[0]
+    cx = min(int((pose[i, 0] - x0) / h), nx - 1)
+    cy = min(int((pose[i, 1] - y0) / h), ny - 1)
+    r = int(radius / h) + 1
+    n = 0
+    for gy in range(max(cy - r, 0), min(cy + r, ny - 1) + 1):
+        for gx in range(max(cx - r, 0), min(cx + r, nx - 1) + 1):
+            c = gx + nx * gy
+            for q in range(cell_start[c], cell_start[c + 1]):
+                j = items[q]
+                if i < j < m:
+                    if n < out.shape[0]:
+                        out[n] = j
+                    n += 1
+    return n

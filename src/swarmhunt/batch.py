@@ -1,0 +1,136 @@
+"""Batches of independent worlds in one compiled call (see docs/architecture.md).
+
+:func:`simulate_batch` runs many worlds of one scenario (different seeds, optionally different
+parameters per world) through the same ``engine.run_world`` as :func:`~swarmhunt.simulate`,
+looping over worlds with ``numba.prange`` (both cores) or serially. Each world's results equal
+a lone ``simulate`` of it, bit for bit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+from .engine import (
+    CLK_CAPTURE, CLK_PERIOD, new_record, run_batch_parallel, run_batch_serial,
+)
+from .run import _resolve, make_world, world_contacts, world_metrics
+from .scenario import Scenario
+
+_STATE = ("pose", "fb", "prey", "rng", "clock", "minima", "contacts", "P", "pts", "obs_near")
+_REC_ORDER = ("robot_pose", "prey_pose", "radial_error", "f_ab", "sigma", "neighbours",
+              "neighbour_dist", "control_mode", "plan", "prey_mode", "min_robot_distance",
+              "obstacle_clearance", "prey_clearance")
+# Periods per compiled call, so that a progress bar moves and Ctrl-C keeps finished worlds.
+BATCH_CHUNK = 50
+
+
+class BatchResult:
+    """What :func:`simulate_batch` returns.
+
+    metrics: one dict per world (the fields of ``metrics.json``), in seed order;
+    arrays: per world, the recorded arrays (empty dicts unless ``record``), thinned to one row
+    every ``record_every`` periods; final_pose: (W, m, 3); interrupted: True when a
+    KeyboardInterrupt stopped the batch (metrics then describe each world where it stopped;
+    ``finished`` says which worlds had captured or reached the period limit).
+    """
+
+    def __init__(self, scenarios, metrics, arrays, final_pose, finished, interrupted):
+        self.scenarios = scenarios
+        self.metrics = metrics
+        self.arrays = arrays
+        self.final_pose = final_pose
+        self.finished = finished
+        self.interrupted = interrupted
+
+    def __len__(self):
+        return len(self.metrics)
+
+    def table(self) -> list[dict]:
+        """Tidy rows (one per world) of the scalar metrics, for pandas or polars."""
+        rows = []
+        for m in self.metrics:
+            row = {k: v for k, v in m.items() if not isinstance(v, (dict, list))}
+            row.update({f"prey_{k}_periods": v for k, v in m["prey_mode_periods"].items()})
+            rows.append(row)
+        return rows
+
+    def to_csv(self, path: str | Path) -> Path:
+        import csv
+
+        rows = self.table()
+        path = Path(path)
+        with path.open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else [])
+            w.writeheader()
+            w.writerows(rows)
+        return path
+
+
+def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
+                   periods: Optional[int] = None, stop_on_capture: bool = True,
+                   record: bool = False, record_every: int = 1,
+                   params: Optional[Sequence[dict]] = None, parallel: bool = True,
+                   progress: Optional[Callable[[int, int], None]] = None) -> BatchResult:
+    """Run one world per seed of ``scenario`` in one compiled call per chunk of periods.
+
+    seeds: one per world (≥ 0). params: optional per-world parameter overrides (a list as
+    long as seeds of dicts like ``{"attraction_gain": 1.0}``). record: keep the per-period
+    arrays (memory: about 100 bytes × robots × periods per world), one row every
+    ``record_every`` periods. parallel: use all cores (``numba.prange``); False for one.
+    progress: ``progress(periods_done, periods_total)``.
+    """
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ValueError("seeds: give at least one seed")
+    if params is not None and len(params) != len(seeds):
+        raise ValueError(f"params: {len(params)} entries for {len(seeds)} seeds; give one "
+                         "dict per world or None")
+    if int(record_every) < 1:
+        raise ValueError(f"record_every = {record_every}: must be a whole number ≥ 1")
+    base = _resolve(scenario, None, periods)
+    scenarios = [base.with_changes(seed=s, **({"params": params[i]} if params else {}))
+                 for i, s in enumerate(seeds)]
+    worlds = [make_world(sc, sc.seed) for sc in scenarios]
+    total = base.max_periods
+    W, m = len(worlds), len(base.robots)
+    st = {name: np.stack([getattr(w, name) for w in worlds]) for name in _STATE}
+    w0 = worlds[0]
+    rows = total // record_every + 1
+    rec = new_record(m, rows) if record else new_record(0, 0)
+    rec = {k: np.stack([v] * (W if record else 1)) for k, v in rec.items()}
+    kernel = run_batch_parallel if parallel else run_batch_serial
+    disable = base.on_collision == "disable"
+    k, interrupted = 0, False
+    try:
+        while k < total:
+            k = min(k + BATCH_CHUNK, total)
+            kernel(st["pose"], st["fb"], st["prey"], st["rng"], st["clock"], st["minima"],
+                   st["contacts"], st["P"], w0.geo, w0.obs_bound, st["pts"], w0.pts_body,
+                   w0.pts_obs, w0.pts_kind, st["obs_near"], w0.obs_kind, k,
+                   bool(stop_on_capture), disable, bool(record), int(record_every),
+                   *[rec[name] for name in _REC_ORDER])
+            if progress:
+                progress(k, total)
+            if stop_on_capture and np.all(st["clock"][:, CLK_CAPTURE] >= 0):
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    metrics, arrays, finished = [], [], []
+    for i, (sc, w) in enumerate(zip(scenarios, worlds)):
+        for name in _STATE:          # point each world at its slice of the batch arrays
+            setattr(w, name, st[name][i])
+        metrics.append(world_metrics(sc, w))
+        done = int(w.clock[CLK_PERIOD])
+        finished.append(done >= total or (stop_on_capture and w.clock[CLK_CAPTURE] >= 0))
+        if record:
+            n = done // record_every
+            arrays.append({name: v[i][: n + 1] if v.shape[1] == rows + 1 else v[i][:n]
+                           for name, v in rec.items()})
+            arrays[-1]["contacts"] = world_contacts(w).copy()
+        else:
+            arrays.append({})
+    return BatchResult(scenarios, metrics, arrays, st["pose"].copy(), finished, interrupted)

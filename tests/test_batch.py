@@ -1,0 +1,124 @@
+"""Batches of worlds equal single runs bit for bit; the grid search equals brute force."""
+
+import math
+
+import numpy as np
+import pytest
+
+from swarmhunt import load_scenario, simulate, simulate_batch
+from swarmhunt.motion import min_distance_in_period
+from swarmhunt.sensing import GRID_MIN_OBJECTS, build_grid, nearest_two, nearest_two_grid
+
+SEEDS = [0, 3, 5, 11]
+
+
+def _same(a, b):
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_batch_equals_single_runs_without_obstacles(parallel):
+    batch = simulate_batch("paper-sim1", SEEDS, periods=250, parallel=parallel, record=True)
+    for i, s in enumerate(SEEDS):
+        run = simulate("paper-sim1", seed=s, periods=250)
+        assert batch.metrics[i] == run.metrics
+        assert np.array_equal(batch.final_pose[i], run.final_pose)
+        rec = {k: run.arrays[k] for k in batch.arrays[i]}
+        _same(batch.arrays[i], rec)
+
+
+def test_batch_equals_single_runs_with_moving_obstacles():
+    batch = simulate_batch("paper-sim2", SEEDS, periods=300, stop_on_capture=False)
+    for i, s in enumerate(SEEDS):
+        run = simulate("paper-sim2", seed=s, periods=300, stop_on_capture=False, record=False)
+        assert batch.metrics[i] == run.metrics
+        assert np.array_equal(batch.final_pose[i], run.final_pose)
+
+
+def test_per_world_parameters_and_early_and_never_captured_worlds():
+    # without the perceived prey velocity the robots lag the walking prey and the termination
+    # test never passes (READING-NOTES, eq 14); with it the world is captured early
+    params = [{}, {"perceive_prey_velocity": False}, {}]
+    batch = simulate_batch("paper-sim1", [1, 1, 2], periods=300, params=params)
+    m = batch.metrics
+    assert m[0]["captured"] and m[2]["captured"] and not m[1]["captured"]
+    assert m[0]["periods"] == m[0]["capture_period"] < 300
+    assert m[1]["periods"] == 300 and m[1]["capture_period"] is None
+    assert m[0] == simulate("paper-sim1", seed=1, periods=300).metrics
+    alone = load_scenario("paper-sim1").with_changes(params={"perceive_prey_velocity": False})
+    assert m[1] == simulate(alone, seed=1, periods=300).metrics
+    assert all(batch.finished) and not batch.interrupted
+    rows = batch.table()
+    assert len(rows) == 3 and rows[1]["captured"] is False and "prey_escape_periods" in rows[0]
+
+
+def test_thinned_recording_keeps_every_nth_state():
+    full = simulate("paper-sim1", seed=2, periods=120, stop_on_capture=False)
+    thin = simulate_batch("paper-sim1", [2], periods=120, stop_on_capture=False, record=True,
+                          record_every=10)
+    assert np.array_equal(thin.arrays[0]["robot_pose"], full.robot_pose[::10])
+    assert np.array_equal(thin.arrays[0]["plan"], full.plan[::10])
+
+
+def test_bad_batch_arguments_are_named():
+    with pytest.raises(ValueError, match="seeds"):
+        simulate_batch("paper-sim1", [])
+    with pytest.raises(ValueError, match="params"):
+        simulate_batch("paper-sim1", [1, 2], params=[{}])
+    with pytest.raises(ValueError, match="record_every"):
+        simulate_batch("paper-sim1", [1], record_every=0)
+
+
+def _grid_vs_brute(pose, pts, s_r):
+    m, n = len(pose), len(pose) + len(pts)
+    kinds = np.full(len(pts), 2, np.int64)
+    cs, items, cell_of = np.empty(4 * n + 17, np.int64), np.empty(n, np.int64), np.empty(n, np.int64)
+    grid = build_grid(pose, pts, cs, items, cell_of)
+    a_i, a_d = np.empty((m, 2), np.int64), np.empty((m, 2))
+    b_i, b_d = np.empty((m, 2), np.int64), np.empty((m, 2))
+    for j in range(m):
+        nearest_two(j, pose, pts, kinds, s_r, a_i, a_d)
+        nearest_two_grid(j, pose, pts, s_r, grid, cs, items, b_i, b_d)
+    assert np.array_equal(a_i, b_i)
+    assert np.array_equal(a_d, b_d)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_grid_search_equals_brute_force_on_random_worlds(seed):
+    rng = np.random.default_rng(seed)
+    m = int(rng.integers(2, 400))
+    pose = np.column_stack([rng.uniform(-30, 30, (m, 2)), rng.uniform(-3, 3, m)])
+    pts = rng.uniform(-40, 40, (int(rng.integers(0, 300)), 2))
+    _grid_vs_brute(pose, pts, s_r=float(rng.choice([2.0, 7.5, 50.0])))
+
+
+def test_grid_search_equals_brute_force_with_ties_and_cell_borders():
+    # integer lattice: many equal distances, and objects exactly on cell borders
+    xs, ys = np.meshgrid(np.arange(-10, 11, 1.0), np.arange(-6, 7, 2.0))
+    pose = np.column_stack([xs.ravel(), ys.ravel(), np.zeros(xs.size)])
+    px = np.arange(-10, 11, 0.5)
+    pts = np.column_stack([px, np.ones_like(px)])
+    pose = np.vstack([pose, pose[:5]])            # coincident robots too
+    for s_r in (0.5, 1.0, 2.0, 50.0):
+        _grid_vs_brute(pose, pts, s_r)
+
+
+def test_large_world_uses_the_grid_and_its_minimum_distance_is_exact():
+    rng = np.random.default_rng(4)
+    n = GRID_MIN_OBJECTS + 44
+    r = 12 + 25 * np.sqrt(rng.uniform(0, 1, n))
+    a = rng.uniform(-math.pi, math.pi, n)
+    sc = load_scenario("paper-sim1").with_changes(
+        name="big", robots=[dict(x=float(x), y=float(y)) for x, y in zip(r * np.cos(a), r * np.sin(a))],
+        prey=dict(x=0.0, y=0.0))
+    run = simulate(sc, periods=6, stop_on_capture=False)
+    assert not np.isnan(run.robot_pose).any()
+    for k in range(6):
+        p, pl = run.robot_pose[k], run.plan[k]
+        d0 = np.hypot(*(p[:, None, :2] - p[None, :, :2]).transpose(2, 0, 1))
+        i, j = np.unravel_index(np.argmin(d0 + np.diag(np.full(n, np.inf))), d0.shape)
+        brute = min(min_distance_in_period(*p[a], pl[a], *p[b], pl[b], 0.45, 40.0)
+                    for a in range(n) for b in range(a + 1, n) if d0[a, b] < d0[i, j] + 2.0)
+        assert run.min_robot_distance[k] == brute
