@@ -144,15 +144,16 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
 
 @njit(cache=True)
 def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin, use_grid,
-                         grid, cell_start, items, cand, contacts, clock, k, t_contact):
+                         grid, cell_start, items, cand, contacts, clock, k, t_contact, trav):
     """Exact minimum robot-robot distance over the period from the plans (eqs 12-16), and
     every robot-robot contact (centres closer than 2·radius). Pairs that cannot come closer
     than the best so far are skipped; with the grid only nearby pairs are visited."""
     m = pose.shape[0]
     best = math.inf
     s_max = 0.0
-    for i in range(m):
-        s_max = max(s_max, travel(gamma - plan[i, 1], plan[i, 2], a_m))
+    for i in range(m):                        # distance each robot covers this period
+        trav[i] = travel(gamma - plan[i, 1], plan[i, 2], a_m)
+        s_max = max(s_max, trav[i])
     reach = math.inf
     if use_grid:                     # an upper bound on the minimum: any start distance
         ub = math.inf
@@ -164,7 +165,7 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
                     ub = min(ub, nbr_dist[j, c])
         reach = max(ub, 2.0 * radius) + 2.0 * s_max
     for i in range(m):
-        si = travel(gamma - plan[i, 1], plan[i, 2], a_m)
+        si = trav[i]
         n = m - i - 1
         if use_grid:
             n = robots_near(i, reach, pose, grid, cell_start, items, cand)
@@ -180,8 +181,7 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
             d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
             if d0 < best:
                 best = d0
-            sj = travel(gamma - plan[j, 1], plan[j, 2], a_m)
-            if d0 - si - sj < max(best, 2.0 * radius):
+            if d0 - si - trav[j] < max(best, 2.0 * radius):
                 d = min_distance_in_period(pose[i, 0], pose[i, 1], pose[i, 2], plan[i],
                                            pose[j, 0], pose[j, 1], pose[j, 2], plan[j],
                                            gamma, a_m)
@@ -217,6 +217,7 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, p
     terms = np.empty((m, N_TERMS))
     plan = np.empty((m, 4))
     t_contact = np.empty(m)
+    trav = np.empty(m)
     prey_dist = np.empty(N_SAMPLES + 1)
     use_grid = n_all >= GRID_MIN_OBJECTS
     g_n = n_all if use_grid else 0
@@ -298,7 +299,7 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, p
         # --- exact minimum robot-robot distance over the period, robot contacts ------------
         best = _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
                                     use_grid, grid, cell_start, items, cand, contacts, clock,
-                                    k, t_contact)
+                                    k, t_contact, trav)
         if best < minima[MIN_ROBOT_ROBOT]:
             minima[MIN_ROBOT_ROBOT] = best
         # --- clearances to the exact obstacle geometry, obstacle contacts ----------------

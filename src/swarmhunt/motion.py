@@ -133,14 +133,9 @@ def _quartic_min_on(c0, c1, c2, c3, c4, L):
     """Minimum of f(τ) = c0 + c1 τ + ... + c4 τ⁴ over τ ∈ [0, L] (exact: roots of f')."""
     best = min(c0, c0 + L * (c1 + L * (c2 + L * (c3 + L * c4))))
     # f'(τ) = c1 + 2 c2 τ + 3 c3 τ² + 4 c4 τ³; solve in s = τ/L ∈ [0, 1]
-    a3 = 4.0 * c4 * L ** 3
-    a2 = 3.0 * c3 * L ** 2
-    a1 = 2.0 * c2 * L
-    a0 = c1
-    roots = np.empty(3)
-    n = _cubic_roots(a3, a2, a1, a0, roots)
+    n, r0, r1, r2 = _cubic_roots(4.0 * c4 * L ** 3, 3.0 * c3 * L ** 2, 2.0 * c2 * L, c1)
     for i in range(n):
-        s = roots[i]
+        s = r0 if i == 0 else (r1 if i == 1 else r2)
         if 0.0 < s < 1.0:
             tau = s * L
             f = c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * c4)))
@@ -150,26 +145,32 @@ def _quartic_min_on(c0, c1, c2, c3, c4, L):
 
 
 @njit(cache=True)
-def _cubic_roots(a, b, c, d, out):
-    """Real roots of a s³ + b s² + c s + d = 0 into ``out``; returns how many (≤ 3)."""
+def _polish(a, b, c, d, s):
+    for _ in range(2):  # two Newton steps on the original polynomial
+        f = ((a * s + b) * s + c) * s + d
+        g = (3.0 * a * s + 2.0 * b) * s + c
+        if g != 0.0:
+            s -= f / g
+    return s
+
+
+@njit(cache=True)
+def _cubic_roots(a, b, c, d):
+    """Real roots of a s³ + b s² + c s + d = 0: (count ≤ 3, r0, r1, r2)."""
     scale = max(max(abs(a), abs(b)), max(abs(c), abs(d)))
     if scale == 0.0:
-        return 0
+        return 0, 0.0, 0.0, 0.0
     a, b, c, d = a / scale, b / scale, c / scale, d / scale
-    n = 0
     if abs(a) < 1e-12:
         if abs(b) < 1e-12:
             if abs(c) < 1e-15:
-                return 0
-            out[0] = -d / c
-            return 1
+                return 0, 0.0, 0.0, 0.0
+            return 1, -d / c, 0.0, 0.0
         disc = c * c - 4.0 * b * d
         if disc < 0.0:
-            return 0
+            return 0, 0.0, 0.0, 0.0
         sq = math.sqrt(disc)
-        out[0] = (-c + sq) / (2.0 * b)
-        out[1] = (-c - sq) / (2.0 * b)
-        return 2
+        return 2, (-c + sq) / (2.0 * b), (-c - sq) / (2.0 * b), 0.0
     p, q, r = b / a, c / a, d / a
     pp = q - p * p / 3.0
     qq = 2.0 * p ** 3 / 27.0 - p * q / 3.0 + r
@@ -178,29 +179,18 @@ def _cubic_roots(a, b, c, d, out):
         sq = math.sqrt(disc)
         u = -qq / 2.0 + sq
         v = -qq / 2.0 - sq
-        out[0] = math.copysign(abs(u) ** (1.0 / 3.0), u) + \
+        r0 = math.copysign(abs(u) ** (1.0 / 3.0), u) + \
             math.copysign(abs(v) ** (1.0 / 3.0), v) - p / 3.0
-        n = 1
-    elif pp == 0.0:
-        out[0] = -p / 3.0
-        n = 1
-    else:
-        m = 2.0 * math.sqrt(-pp / 3.0)
-        arg = 3.0 * qq / (pp * m)
-        arg = min(1.0, max(-1.0, arg))
-        th = math.acos(arg) / 3.0
-        for k in range(3):
-            out[k] = m * math.cos(th - 2.0 * math.pi * k / 3.0) - p / 3.0
-        n = 3
-    for i in range(n):  # two Newton polishes on the original polynomial
-        s = out[i]
-        for _ in range(2):
-            f = ((a * s + b) * s + c) * s + d
-            g = (3.0 * a * s + 2.0 * b) * s + c
-            if g != 0.0:
-                s -= f / g
-        out[i] = s
-    return n
+        return 1, _polish(a, b, c, d, r0), 0.0, 0.0
+    if pp == 0.0:
+        return 1, _polish(a, b, c, d, -p / 3.0), 0.0, 0.0
+    m = 2.0 * math.sqrt(-pp / 3.0)
+    arg = min(1.0, max(-1.0, 3.0 * qq / (pp * m)))
+    th = math.acos(arg) / 3.0
+    r0 = m * math.cos(th) - p / 3.0
+    r1 = m * math.cos(th - 2.0 * math.pi / 3.0) - p / 3.0
+    r2 = m * math.cos(th - 4.0 * math.pi / 3.0) - p / 3.0
+    return 3, _polish(a, b, c, d, r0), _polish(a, b, c, d, r1), _polish(a, b, c, d, r2)
 
 
 @njit(cache=True)
@@ -226,6 +216,20 @@ def _phase_poly(x0, y0, th_end, t_turn, v_f, a_m, t, t_mid):
 
 
 @njit(cache=True)
+def _piece_min(xi, yi, ti_end, pi, xj, yj, tj_end, pj, a_m, t0, t1):
+    """Exact minimum squared distance of two robots over [t0, t1], one motion phase each."""
+    tm = 0.5 * (t0 + t1)
+    ax, ay, bx, by, cx, cy = _phase_poly(xi, yi, ti_end, pi[1], pi[2], a_m, t0, tm)
+    ex, ey, fx, fy, gx, gy = _phase_poly(xj, yj, tj_end, pj[1], pj[2], a_m, t0, tm)
+    A0, A1 = ax - ex, ay - ey
+    B0, B1 = bx - fx, by - fy
+    C0, C1 = cx - gx, cy - gy
+    return _quartic_min_on(A0 * A0 + A1 * A1, 2.0 * (A0 * B0 + A1 * B1),
+                           B0 * B0 + B1 * B1 + 2.0 * (A0 * C0 + A1 * C1),
+                           2.0 * (B0 * C0 + B1 * C1), C0 * C0 + C1 * C1, t1 - t0)
+
+
+@njit(cache=True)
 def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m):
     """Exact minimum distance (L) between two robots over one period, eqs (12)-(13).
 
@@ -234,30 +238,20 @@ def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m):
     each common piece the squared distance is a quartic minimised exactly through the real
     roots of its derivative.
     """
-    bps = np.empty(6)
-    bps[0] = 0.0
-    bps[1] = gamma
-    bps[2] = min(max(pi[1], 0.0), gamma)
-    bps[3] = min(pi[1] + (pi[2] / a_m if pi[2] > 0 else 0.0), gamma)
-    bps[4] = min(max(pj[1], 0.0), gamma)
-    bps[5] = min(pj[1] + (pj[2] / a_m if pj[2] > 0 else 0.0), gamma)
-    bps.sort()
+    a0 = min(max(pi[1], 0.0), gamma)
+    a1 = min(pi[1] + (pi[2] / a_m if pi[2] > 0 else 0.0), gamma)
+    b0 = min(max(pj[1], 0.0), gamma)
+    b1 = min(pj[1] + (pj[2] / a_m if pj[2] > 0 else 0.0), gamma)
+    # merge the two sorted pairs of breakpoints: s0 ≤ s1 ≤ s2 ≤ s3
+    s0, s3 = min(a0, b0), max(a1, b1)
+    u, v = max(a0, b0), min(a1, b1)
+    s1, s2 = min(u, v), max(u, v)
     ti_end = thi + pi[0]
     tj_end = thj + pj[0]
-    best = math.inf
-    for k in range(5):
-        t0, t1 = bps[k], bps[k + 1]
-        if k > 0 and t1 <= t0:
-            continue
-        tm = 0.5 * (t0 + t1)
-        ax, ay, bx, by, cx, cy = _phase_poly(xi, yi, ti_end, pi[1], pi[2], a_m, t0, tm)
-        ex, ey, fx, fy, gx, gy = _phase_poly(xj, yj, tj_end, pj[1], pj[2], a_m, t0, tm)
-        A0, A1 = ax - ex, ay - ey
-        B0, B1 = bx - fx, by - fy
-        C0, C1 = cx - gx, cy - gy
-        f = _quartic_min_on(A0 * A0 + A1 * A1, 2.0 * (A0 * B0 + A1 * B1),
-                            B0 * B0 + B1 * B1 + 2.0 * (A0 * C0 + A1 * C1),
-                            2.0 * (B0 * C0 + B1 * C1), C0 * C0 + C1 * C1, t1 - t0)
-        if f < best:
-            best = f
+    best = _piece_min(xi, yi, ti_end, pi, xj, yj, tj_end, pj, a_m, 0.0, s0)
+    lo = s0
+    for hi in (s1, s2, s3, gamma):
+        if hi > lo:
+            best = min(best, _piece_min(xi, yi, ti_end, pi, xj, yj, tj_end, pj, a_m, lo, hi))
+            lo = hi
     return math.sqrt(max(best, 0.0))
