@@ -271,3 +271,171 @@ def test_conditions_case1_and_many_robots():
     by = _rows(st.conditions(P, 0.4, 23))
     assert "case 1" in by["Section 4.6"].value and "v_m^U = 0" in by["Section 4.6"].value
     assert by["Section 4.7"].holds is False and "case 3" in by["Section 4.7"].value
+
+
+# --- μ and μ' measured over a run (Theorems 2, 3) -----------------------------------------------
+
+def _constructed(m=3):
+    """A hand-made record: 3 robots, T = 3 periods (states 0..3), see the test below."""
+    T = 3
+    sigma = np.zeros((T + 1, m, 2))
+    dist = np.full((T + 1, m, 2), np.inf)
+    nbr = np.full((T + 1, m, 2), -1)
+    f_ab = np.zeros((T + 1, m))
+    mode = np.zeros((T, m), dtype=np.int8)
+    # k = 0, j = 0: valid. σ = (-0.5, 0.5), ‖p‖ = (1.1, 2.2), f_ab < 0 → δ = -0.55
+    nbr[0, 0], dist[0, 0], sigma[0, 0], f_ab[0, 0] = (1, 2), (1.1, 2.2), (-0.5, 0.5), -1.0
+    # k = 0, j = 1: following barriers; would give a huge μ_j (δ = 0.01), must be left out
+    nbr[0, 1], dist[0, 1], sigma[0, 1], f_ab[0, 1] = (0, 2), (1.0, 1.02), (1.0, 1.0), 3.0
+    mode[0, 1] = 1
+    # k = 0, j = 2: an obstacle point (id m + 0) nearest, a robot second
+    nbr[0, 2], dist[0, 2], sigma[0, 2], f_ab[0, 2] = (m, 0), (0.5, 2.0), (0.0, -1.0), 2.0
+    # k = 1, j = 0: equidistant neighbours → δ = 0 → not valid
+    nbr[1, 0], dist[1, 0], sigma[1, 0], f_ab[1, 0] = (1, 2), (1.5, 1.5), (0.5, -0.5), 0.2
+    # k = 1, j = 1: valid. σ = (0.5, -0.5), ‖p‖ = (2, 3), f_ab > 0 → δ = +0.5
+    nbr[1, 1], dist[1, 1], sigma[1, 1], f_ab[1, 1] = (0, 2), (2.0, 3.0), (0.5, -0.5), 0.3
+    # k = 1, j = 2: one neighbour only → left out
+    nbr[1, 2], dist[1, 2], sigma[1, 2], f_ab[1, 2] = (0, -1), (2.0, np.inf), (0.5, 0.0), 0.1
+    # k = 2, j = 0: f_ab's sign disagrees with the bracket → μ_j < 0 → not valid
+    nbr[2, 0], dist[2, 0], sigma[2, 0], f_ab[2, 0] = (1, 2), (1.1, 2.2), (-0.5, 0.5), 1.0
+    mode[2, 1] = 1                                   # k = 2, j = 1: following; j = 2: no neighbours
+    # state k = 3 (the last, no period recorded after it): a huge μ_j that must be ignored
+    nbr[3, 0], dist[3, 0], sigma[3, 0], f_ab[3, 0] = (1, 2), (1.0, 1.001), (1.0, 1.0), 5.0
+    radial = np.zeros((T + 1, m))
+    return dict(sigma=sigma, neighbour_dist=dist, neighbours=nbr, f_ab=f_ab, control_mode=mode,
+                radial_error=radial)
+
+
+def test_mu_from_arrays_constructed():
+    r = st.mu_from_arrays(_constructed(), P)
+    # (0, 0): [φ(-0.5)/(1.1/1.1)^1.2 + φ(0.5)/(2.2/1.1)^1.2] / δ
+    #       = [-0.75 + 0.75/2^1.2] / -0.55 = (-0.75 + 0.326456) / -0.55 = 0.770079
+    mu00 = (-0.75 + 0.75 / 2 ** 1.2) / -0.55
+    # (1, 1): [0.75/(2/1.1)^1.2 - 0.75/(3/1.1)^1.2] / 0.5 = (0.366013 - 0.225002)/0.5 = 0.282021
+    mu11 = (0.75 / (2 / 1.1) ** 1.2 - 0.75 / (3 / 1.1) ** 1.2) / 0.5
+    assert round(mu00, 5) == 0.77008 and round(mu11, 5) == 0.28202
+    assert r.mu == pytest.approx(mu00, rel=1e-12)
+    assert r.argmax == (0, 0) and r.delta_at_max == pytest.approx(-0.55)
+    assert r.mu_median == pytest.approx((mu00 + mu11) / 2)
+    # Theorem 3: ‖p‖^{d_2} denominators, μ = (a_dis^1)^{d_2} μ'
+    mu00_p = (-0.75 / 1.1 ** 1.2 + 0.75 / 2.2 ** 1.2) / -0.55
+    assert r.theorem3_applies and r.mu_prime == pytest.approx(mu00_p, rel=1e-12)
+    assert round(r.mu_prime, 5) == 0.68685
+    assert r.mu == pytest.approx(1.1 ** 1.2 * r.mu_prime)
+    # bookkeeping over the 3 periods × 3 robots
+    assert r.periods == 3 and r.valid == 2
+    assert r.considered == 4            # (0,0), (1,0), (1,1), (2,0)
+    assert r.following == 2             # (0,1), (2,1)
+    assert r.unusable == 3              # (0,2) obstacle of unknown kind, (1,2), (2,2)
+    assert r.mu_j.shape == (3, 3)
+    assert r.mu_j[0, 0] == pytest.approx(mu00) and r.mu_j[1, 1] == pytest.approx(mu11)
+    assert np.isnan(r.mu_j[0, 1]) and np.isnan(r.mu_j[1, 0]) and np.isnan(r.mu_j[2, 0])
+
+
+def test_mu_from_arrays_with_neighbour_kinds():
+    a = _constructed()
+    kind = np.where((a["neighbours"] >= 0) & (a["neighbours"] < 3), 1, 0)
+    kind[0, 2] = (2, 1)                 # the obstacle point is a static obstacle (k' = 2)
+    a["neighbour_kind"] = kind
+    r = st.mu_from_arrays(a, P)
+    # (0, 2): [φ(0)/(0.5/1.8)^2.2 + φ(-1)/(2/1.1)^1.2] / 0.75 = (16.7442 - 0.48802)/0.75 = 21.675
+    mu02 = (1.0 / (0.5 / 1.8) ** 2.2 - 1.0 / (2.0 / 1.1) ** 1.2) / 0.75
+    assert round(mu02, 3) == 21.675
+    assert r.mu == pytest.approx(mu02) and r.argmax == (0, 2)
+    assert r.valid == 3 and r.considered == 5 and r.unusable == 2
+    # a_dis^2, d_2^2 differ from the robots' → Theorem 3 does not apply
+    assert not r.theorem3_applies and r.mu_prime is None
+    same = Params(avoid_distance_static=1.1, repulsion_exponent_static=1.2)
+    r2 = st.mu_from_arrays(a, same)
+    assert r2.theorem3_applies and r2.mu == pytest.approx(1.1 ** 1.2 * r2.mu_prime)
+
+
+def test_mu_from_arrays_on_circle_and_empty():
+    a = _constructed()
+    a["radial_error"][0, 0] = 0.5       # robot 0 off the circle at k = 0 (ε_1 = 0.02)
+    r = st.mu_from_arrays(a, P, on_circle=True)
+    assert r.argmax == (1, 1) and r.mu == pytest.approx(
+        (0.75 / (2 / 1.1) ** 1.2 - 0.75 / (3 / 1.1) ** 1.2) / 0.5)
+    a["control_mode"][:] = 1            # everyone following: nothing to measure
+    r = st.mu_from_arrays(a, P)
+    assert r.mu is None and r.mu_prime is None and r.argmax is None and r.valid == 0
+    assert r.following == 9
+    with pytest.raises(ValueError, match="sigma"):
+        st.mu_from_arrays({k: v for k, v in a.items() if k != "sigma"}, P)
+
+
+def test_mu_from_run_matches_recorded_f_ab():
+    from swarmhunt import simulate
+
+    run = simulate("paper-sim1", periods=60, stop_on_capture=False)
+    r = st.mu_from_run(run)
+    p = run.params
+    T, m = run.control_mode.shape
+    assert r.periods == T == 60 and r.valid > 0 and r.mu > 0
+    assert r.following == int(np.sum(run.control_mode == 1))
+    assert r.considered + r.following + r.unusable == T * m
+    assert np.all(np.isnan(r.mu_j[run.control_mode == 1]))
+    # robots only: d_1 · μ_j · δ reproduces the recorded f_ab (eq (9)) at every valid entry
+    ok = ~np.isnan(r.mu_j)
+    d = run.neighbour_dist[:T][ok]
+    delta = st.delta_abx(d[:, 0], d[:, 1], run.f_ab[:T][ok])
+    np.testing.assert_allclose(p.repulsion_gain * r.mu_j[ok] * delta, run.f_ab[:T][ok],
+                               rtol=1e-9, atol=1e-12)
+    assert r.mu == np.nanmax(r.mu_j) and r.theorem3_applies
+    assert r.mu == pytest.approx(p.avoid_distance_robot ** p.repulsion_exponent_robot
+                                 * r.mu_prime)
+    rows = {c.name: c for c in st.conditions(p, 0.45, m, mu=r.mu)}
+    assert rows["Theorem 2"].holds is (0.45 * p.repulsion_gain * r.mu < 2)
+    assert f"μ = {r.mu:.4g}" in rows["Theorem 2"].value
+
+
+def test_conditions_with_measured_mu_formats_small_bounds():
+    by = _rows(st.conditions(P, 0.45, 12, mu=94.95))
+    assert by["Theorem 2"].holds is False
+    assert "Γ < 0.00413" in by["Theorem 2"].bound       # 2/(5.1 · 94.95) = 0.0041302
+    assert "Γ d_1 μ = 217.9" in by["Theorem 2"].value   # 0.45 · 5.1 · 94.95 = 217.9
+    assert by["Eq (26)"].bound == "0.590 < Γ < 0.00413"
+    assert by["Eq (26)"].holds is False and "empty" in by["Eq (26)"].meaning
+
+
+def test_check_command_measures_mu_from_a_run():
+    from typer.testing import CliRunner
+
+    from swarmhunt.cli import app
+
+    res = CliRunner().invoke(app, ["check", "paper-sim1", "--seed", "2"],
+                             env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    assert "μ measured from one run: seed 2" in res.output
+    assert "Γ d_1 μ =" in res.output and "μ not given" not in res.output
+    assert "Theorem 3 (equal parameters): μ'" in res.output
+
+
+def test_mu_from_run_with_obstacle_neighbours():
+    from swarmhunt import simulate
+
+    run = simulate("paper-sim2", periods=200, stop_on_capture=False)
+    kind = run.neighbour_kind[:200]
+    r = st.mu_from_run(run)
+    assert r.valid > 0 and r.mu > 0
+    ok = ~np.isnan(r.mu_j)
+    assert np.any(kind[ok] >= 2)                     # obstacle neighbours were used
+    assert not r.theorem3_applies and r.mu_prime is None
+    assert r.considered + r.following + r.unusable == 200 * 8
+
+
+def test_conditions_obstacle_names_and_check_paper_sim2():
+    from typer.testing import CliRunner
+
+    from swarmhunt.cli import app
+
+    cross = st.boundary_speed(0.0462, 6, 0.05)
+    by = _rows(st.conditions(P, 0.6, 8, obstacle_speeds=[cross], obstacle_names=["cross"]))
+    assert by["Section 4.6 obstacle cross"].holds is False
+    with pytest.raises(ValueError, match="obstacle_names"):
+        st.conditions(P, 0.6, 8, obstacle_speeds=[cross], obstacle_names=["a", "b"])
+    res = CliRunner().invoke(app, ["check", "paper-sim2", "--periods", "120"],
+                             env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    assert "Section 4.6 obstacle cross" in res.output and "0.3272" in res.output
+    assert "Theorem 3 (equal parameters) does not apply" in res.output

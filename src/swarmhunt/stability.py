@@ -181,6 +181,141 @@ def theorem3_holds(control_period: float, repulsion_gain: float, avoid_distance:
 
 
 # ---------------------------------------------------------------------------------------------
+# μ and μ' measured over a recorded run (Theorems 2, 3)
+
+# Neighbour kinds k' (Table 2), as in ``swarmhunt.sensing``: 1 robot, 2 static, 3 dynamic.
+_KIND_FIELDS = {1: ("avoid_distance_robot", "repulsion_exponent_robot"),
+                2: ("avoid_distance_static", "repulsion_exponent_static"),
+                3: ("avoid_distance_dynamic", "repulsion_exponent_dynamic")}
+
+
+@dataclass(frozen=True, eq=False)
+class RunMu:
+    """μ of Theorem 2 and μ' of Theorem 3 measured over a recorded run (:func:`mu_from_run`).
+
+    Robot-periods (k, j) are the states k = 0..T-1 (each with the period it starts) and robots j.
+    """
+
+    mu: float | None          # Theorem 2: μ = max μ_j(k) over the valid robot-periods, 1/L
+    mu_prime: float | None    # Theorem 3: μ' (‖p‖^{d_2} denominators); None if no valid entry
+    #                           or Theorem 3 does not apply (see theorem3_applies)
+    theorem3_applies: bool    # every neighbour used has a_dis^{k'} = a_dis^1 and d_2^{k'} = d_2^1
+    mu_median: float | None   # median μ_j(k) over the valid robot-periods (for scale), 1/L
+    argmax: tuple[int, int] | None   # (period k, robot j) where μ is reached
+    delta_at_max: float | None       # δ_jabx' at that robot-period, L
+    periods: int              # T: periods looked at (states 0..T-1)
+    valid: int                # robot-periods where μ_j(k) is defined and > 0
+    considered: int           # robot-periods in SVF mode with two neighbours of known kind
+    following: int            # robot-periods left out: the robot was following barriers (mode 1)
+    unusable: int             # other robot-periods left out: fewer than two neighbours, a
+    #                           neighbour of unknown kind, mode not recorded, or off the circle
+    mu_j: np.ndarray          # (T, m) μ_j(k), NaN where left out or not valid
+
+
+def _kind_params(kind: np.ndarray, p) -> tuple[np.ndarray, np.ndarray]:
+    """a_dis^{k'} and d_2^{k'} arrays for an array of kinds (NaN where the kind is unknown)."""
+    a = np.full(kind.shape, np.nan)
+    e = np.full(kind.shape, np.nan)
+    for k, (fa, fe) in _KIND_FIELDS.items():
+        a[kind == k] = _real(f"{fa} (a_dis^{k})", getattr(p, fa), positive=True)
+        e[kind == k] = _real(f"{fe} (d_2^{k})", getattr(p, fe), nonneg=True)
+    return a, e
+
+
+def mu_from_arrays(arrays: dict, params, *, on_circle: bool = False) -> RunMu:
+    """μ (Theorem 2, Sec 4.2) and μ' (Theorem 3, Sec 4.3) from a run's recorded arrays.
+
+    For each robot j and state k = 0..T-1 (the states that start a recorded period) whose
+    period is run in SVF mode (``control_mode`` 0: the theorems assume the following-barriers
+    conditions are not met) and which has two sensed neighbours of known kind:
+    μ_j(k) = :func:`mu_j` with σ_a, σ_b = ``sigma``, ‖p_aj‖, ‖p_bj‖ = ``neighbour_dist``
+    (clamped below at ``distance_clamp`` as eq (3) is), a_dis^{k'}, d_2^{k'} of each
+    neighbour's kind and δ_jabx' = :func:`delta_abx` of the distances and ``f_ab``.
+    μ = max μ_j(k) over the valid entries; μ' uses ‖p‖^{d_2^1} denominators (a_dis = 1), so
+    μ = (a_dis^1)^{d_2^1} μ' where Theorem 3 applies.
+
+    Neighbour kinds: ``arrays['neighbour_kind']`` (T+1, m, 2; 1 robot, 2 static, 3 dynamic) when
+    recorded; otherwise ids 0 <= id < m are robots (k' = 1) and any other id is of unknown kind
+    and its robot-period is left out.
+    arrays: ``Run.arrays`` (``sigma``, ``neighbour_dist``, ``neighbours``, ``f_ab``,
+    ``control_mode``, and ``radial_error`` when on_circle). params: a ``Params``.
+    on_circle: keep only robot-periods with |‖p_j1‖ - c_r| < ε_1 (``radius_tolerance``), the
+    setting in which the paper studies δ_jabx' (Sec 4.1, before Theorem 2).
+    """
+    try:
+        mode = np.asarray(arrays["control_mode"])
+        sigma = np.asarray(arrays["sigma"], dtype=np.float64)
+        dist = np.asarray(arrays["neighbour_dist"], dtype=np.float64)
+        nbr = np.asarray(arrays["neighbours"])
+        f_ab = np.asarray(arrays["f_ab"], dtype=np.float64)
+    except KeyError as e:
+        raise ValueError(f"arrays: missing recorded array {e.args[0]!r}") from None
+    if mode.ndim != 2:
+        raise ValueError(f"arrays['control_mode']: shape {mode.shape}, expected (T, m)")
+    T, m = mode.shape
+    for name, a, shape in (("sigma", sigma, (T + 1, m, 2)), ("neighbour_dist", dist, (T + 1, m, 2)),
+                           ("neighbours", nbr, (T + 1, m, 2)), ("f_ab", f_ab, (T + 1, m))):
+        if a.shape[0] < T or a.shape[1:] != shape[1:]:
+            raise ValueError(f"arrays[{name!r}]: shape {a.shape}, expected {shape} "
+                             f"(control_mode is {mode.shape})")
+    sigma, dist, nbr, f_ab = sigma[:T], dist[:T], nbr[:T], f_ab[:T]
+    if "neighbour_kind" in arrays:
+        kind = np.asarray(arrays["neighbour_kind"])[:T]
+        kind = np.where(nbr >= 0, kind, 0)
+    else:
+        kind = np.where((nbr >= 0) & (nbr < m), 1, 0)
+    a_dis, d2 = _kind_params(kind, params)
+    svf = mode == 0
+    following = mode == 1
+    ok = svf & np.all(np.isfinite(a_dis), axis=-1) & np.all(np.isfinite(dist), axis=-1)
+    ok &= np.all(np.isfinite(sigma), axis=-1) & np.isfinite(f_ab)
+    if on_circle:
+        radial = np.asarray(arrays["radial_error"], dtype=np.float64)[:T]
+        ok &= np.abs(radial) < _real("radius_tolerance (epsilon_1)", params.radius_tolerance,
+                                     positive=True)
+    zmin = _real("distance_clamp", params.distance_clamp, positive=True)
+    out = np.full((T, m), np.nan)
+    out_p = np.full((T, m), np.nan)
+    if ok.any():
+        s, d, a, e = sigma[ok], np.maximum(dist[ok], zmin), a_dis[ok], d2[ok]
+        delta = delta_abx(d[:, 0], d[:, 1], f_ab[ok])
+        out[ok] = mu_j(s[:, 0], d[:, 0], a[:, 0], e[:, 0], s[:, 1], d[:, 1], a[:, 1], e[:, 1],
+                       delta)
+        a1 = _real("avoid_distance_robot (a_dis^1)", params.avoid_distance_robot, positive=True)
+        e1 = _real("repulsion_exponent_robot (d_2^1)", params.repulsion_exponent_robot,
+                   nonneg=True)
+        out_p[ok] = mu_j(s[:, 0], d[:, 0], 1.0, e1, s[:, 1], d[:, 1], 1.0, e1, delta)
+        same = bool(np.all((a == a1) & (e == e1)))
+    else:
+        same = True
+    valid = ~np.isnan(out)
+    n_valid = int(valid.sum())
+    if n_valid:
+        k, j = np.unravel_index(np.nanargmax(out), out.shape)
+        mu = float(out[k, j])
+        argmax = (int(k), int(j))
+        dk = np.maximum(dist[k, j], zmin)
+        delta_max = float(delta_abx(dk[0], dk[1], f_ab[k, j]))
+        median = float(np.nanmedian(out))
+        mu_p = float(np.nanmax(out_p)) if same else None
+    else:
+        mu = argmax = delta_max = median = mu_p = None
+    n_follow = int(following.sum())
+    return RunMu(mu=mu, mu_prime=mu_p, theorem3_applies=same, mu_median=median, argmax=argmax,
+                 delta_at_max=delta_max, periods=int(T), valid=n_valid,
+                 considered=int(ok.sum()), following=n_follow,
+                 unusable=int(T * m - ok.sum() - n_follow), mu_j=out)
+
+
+def mu_from_run(run, *, on_circle: bool = False) -> RunMu:
+    """μ and μ' of Theorems 2 and 3 measured over a recorded run (a ``swarmhunt.Run``).
+
+    See :func:`mu_from_arrays`; the parameters are the run's scenario parameters.
+    """
+    return mu_from_arrays(run.arrays, run.scenario.model_params, on_circle=on_circle)
+
+
+# ---------------------------------------------------------------------------------------------
 # Theorem 4 (Section 4.4, eq (25))
 
 
@@ -413,8 +548,13 @@ def _f(x: float) -> str:
     return f"{x:.4g}"
 
 
+def _b(x: float) -> str:
+    """A bound: three decimals, or three significant digits below 0.01."""
+    return f"{x:.3f}" if abs(x) >= 0.01 else f"{x:.3g}"
+
+
 def conditions(params, control_period: float, n_robots: int, obstacle_speeds=(),
-               mu: float | None = None) -> list[Condition]:
+               mu: float | None = None, obstacle_names=None) -> list[Condition]:
     """The paper's stability conditions for one scenario, one :class:`Condition` per row.
 
     Rows: Theorem 1, Theorem 2, Theorem 4, eq (26), Section 4.6 (one row per obstacle speed, or
@@ -425,7 +565,8 @@ def conditions(params, control_period: float, n_robots: int, obstacle_speeds=(),
     n_robots: m, whole number >= 1.
     obstacle_speeds: maximum boundary speeds of the moving obstacles, L/T, each >= 0.
     mu: μ of Theorem 2, 1/L, > 0, or None (Theorem 2 is then not checked, and (26)'s upper end
-    is 2/c_1 only).
+    is 2/c_1 only); :func:`mu_from_run` measures it.
+    obstacle_names: one name per obstacle speed, used in the row names (default: 1, 2, ...).
     """
     p = params
     g = _gamma(control_period)
@@ -450,8 +591,8 @@ def conditions(params, control_period: float, n_robots: int, obstacle_speeds=(),
         ok = theorem2_holds(g, p.repulsion_gain, mu)
         x = g * p.repulsion_gain * mu
         rows.append(Condition(
-            "Theorem 2", f"0 < Γ d_1 μ < 2 (Γ < {2 / (p.repulsion_gain * mu):.3f})",
-            f"Γ d_1 μ = {_f(x)}", ok,
+            "Theorem 2", f"0 < Γ d_1 μ < 2 (Γ < {_b(2 / (p.repulsion_gain * mu))})",
+            f"Γ d_1 μ = {_f(x)} (μ = {_f(mu)})", ok,
             "the spacing between neighbouring robots settles" if ok else
             "the spacing between neighbouring robots may oscillate instead of settling"))
 
@@ -468,12 +609,14 @@ def conditions(params, control_period: float, n_robots: int, obstacle_speeds=(),
     lo, hi = interval_26(p, mu)
     ok = lo < g < hi
     rows.append(Condition(
-        "Eq (26)", f"{lo:.3f} < Γ < {hi:.3f}" + ("" if mu is not None else
+        "Eq (26)", f"{lo:.3f} < Γ < {_b(hi)}" + ("" if mu is not None else
                                                    " (upper end 2/c_1 only: μ not given)"),
         f"Γ = {_f(g)}", ok,
         "Γ lies in the paper's sufficient interval for hunting a walking prey" if ok else
-        "Γ lies outside the paper's sufficient interval, so success is not guaranteed "
-        "(though often achieved)"))
+        ("the interval is empty (its lower end is not below its upper end): no Γ meets the "
+         "paper's sufficient condition with these parameters" if lo >= hi else
+         "Γ lies outside the paper's sufficient interval, so success is not guaranteed "
+         "(though often achieved)")))
 
     sl = obstacle_speed_limit(g, p.robot_max_turn_rate, p.robot_max_turn_accel,
                               p.robot_max_speed, p.robot_max_accel, p.following_distance)
@@ -487,9 +630,14 @@ def conditions(params, control_period: float, n_robots: int, obstacle_speeds=(),
             "Section 4.6", "v_m^U (no moving obstacles given)", f"v_m^U = {_f(sl.v_max)} ({how})",
             None, f"a robot following a moving obstacle is safe if no boundary point moves "
                   f"faster than {_f(sl.v_max)}"))
+    names = list(obstacle_names) if obstacle_names is not None else []
+    if len(names) not in (0, len(speeds)):
+        raise ValueError(f"obstacle_names = {obstacle_names!r}: give one name per obstacle "
+                         f"speed ({len(speeds)})")
     for i, (s, ok) in enumerate(zip(speeds, allowed), 1):
         rows.append(Condition(
-            f"Section 4.6 obstacle {i}", f"speed ≤ v_m^U = {_f(sl.v_max)} ({how})",
+            f"Section 4.6 obstacle {names[i - 1] if names else i}",
+            f"speed ≤ v_m^U = {_f(sl.v_max)} ({how})",
             f"speed = {_f(s)}", ok,
             f"an obstacle boundary moving at {_f(s)} is slow enough for robots to follow it "
             "safely" if ok else
