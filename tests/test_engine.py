@@ -130,3 +130,20 @@ def test_capture_test_uses_absolute_values():
     before = run.radial_error[k - 1]
     nd0 = run.neighbour_dist[k - 1]
     assert np.any(np.abs(before) >= 0.02) or np.any(np.abs(nd0[:, 0] - nd0[:, 1]) >= 0.6)
+
+
+def test_stale_kernel_cache_is_cleared_when_the_source_changes():
+    from numba.core import config
+
+    from swarmhunt import _cache
+
+    d = _cache.Path(config.CACHE_DIR) / "elsewhere" / "swarmhunt"
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "old.nbi").write_text("stale")
+    (d / "swarmhunt-kernels.sha1").write_text("a hash of older sources")
+    _cache.guard()
+    assert not (d / "old.nbi").exists()
+    stamp = (d / "swarmhunt-kernels.sha1").read_text()
+    (d / "kept.nbi").write_text("current")
+    _cache.guard()                                   # same sources: nothing is cleared
+    assert (d / "kept.nbi").exists() and (d / "swarmhunt-kernels.sha1").read_text() == stamp
