@@ -110,7 +110,7 @@ def test_png_written_and_readable(run, fig, tmp_path):
     assert out.stat().st_size > 10_000
     img = imread(out)
     w, h = np.round(f.get_size_inches() * 150).astype(int)
-    assert img.shape[:2] == (h, w)
+    assert img.shape[1] == w and abs(img.shape[0] - h) <= 1  # Agg may round a pixel down
     assert img.shape[2] in (3, 4)
     assert img[..., :3].std() > 0.05  # not blank
 
@@ -131,6 +131,10 @@ def test_svg_and_given_axes(run, tmp_path):
 def test_run_save_writes_trajectory_png(run, tmp_path):
     run.save(tmp_path / "r")
     assert (tmp_path / "r" / "trajectory.png").stat().st_size > 10_000
+    for name in ("radial_error", "f_ab", "snapshots", "ring_quality"):  # plot_all's figures
+        assert (tmp_path / "r" / f"{name}.png").stat().st_size > 10_000
+    run.save(tmp_path / "none", plots=False)
+    assert not list((tmp_path / "none").glob("*.png"))
 
 
 def test_colours_distinct_for_many_robots():
@@ -140,8 +144,190 @@ def test_colours_distinct_for_many_robots():
 
 
 def test_import_is_lazy_and_pyplot_untouched():
-    code = ("import sys, swarmhunt.plotting; assert 'matplotlib' not in sys.modules; "
+    code = ("import sys, swarmhunt.plotting, swarmhunt.animate, swarmhunt.report, "
+            "swarmhunt.cli_viz; assert 'matplotlib' not in sys.modules; "
             "import swarmhunt; r = swarmhunt.simulate('paper-sim1', seed=1, periods=5); "
-            "swarmhunt.plotting.plot_trajectory(r); "
+            "[f(r) for f in swarmhunt.plotting.PLOTS.values()]; "
+            "next(swarmhunt.animate.render_frames(r, dpi=30)); "
             "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# --- Figures 6-8 and ring quality -------------------------------------------------------------
+
+from swarmhunt.plotting import (  # noqa: E402  (after the tests above)
+    PLOTS, plot_all, plot_f_ab, plot_radial_error, plot_ring_quality, plot_snapshots,
+    ring_quality, robot_triangles, snapshot_periods,
+)
+
+
+def _is_equal_aspect(ax):
+    return ax.get_aspect() in (1.0, "equal")
+
+
+@pytest.mark.parametrize("plot, key, gid", [(plot_radial_error, "radial_error", "radial-error"),
+                                            (plot_f_ab, "f_ab", "f-ab")])
+def test_series_figures_one_line_per_robot(run, plot, key, gid):
+    fig = plot(run)
+    ax = fig.axes[0]
+    lines = by_gid(ax.lines, gid + "-h")
+    m = run.arrays["robot_pose"].shape[1]
+    assert len(lines) == m
+    for j in (0, m - 1):
+        (line,) = [ln for ln in lines if ln.get_gid() == f"{gid}-h{j + 1}"]
+        np.testing.assert_allclose(line.get_ydata(), run.arrays[key][:, j])
+        np.testing.assert_array_equal(line.get_xdata(), np.arange(len(run.arrays[key])))
+    assert ax.get_xlabel() == "period k" and ax.get_ylabel()
+    (cap,) = by_gid(ax.lines, "capture-line")
+    assert cap.get_xdata()[0] == run.metrics["capture_period"]
+    legend = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert [f"h{j + 1}" for j in range(m)] == legend[:m]
+    assert fig.axes[1].get_gid() == "tail-zoom" and fig.axes[1].get_xlabel() == "period k"
+    assert len({tuple(ln.get_color()) for ln in lines}) == m
+
+
+def test_radial_error_band_is_epsilon_1(run):
+    ax = plot_radial_error(run).axes[0]
+    (band,) = by_gid(ax.patches, "tolerance-band")
+    eps = run.scenario.model_params.radius_tolerance
+    assert band.get_y() == pytest.approx(-eps) and band.get_height() == pytest.approx(2 * eps)
+
+
+def test_snapshot_periods_default():
+    short = swarmhunt.simulate("paper-sim1", seed=1, periods=30)
+    assert snapshot_periods(short) == [0, 6, 12, 18, 24, 30]  # not captured: 6 panels
+    long = swarmhunt.simulate("paper-sim1", seed=3, periods=160, stop_on_capture=False)
+    cap = long.metrics["capture_period"]
+    ks = snapshot_periods(long)
+    assert cap in ks and len(ks) == 7 and ks[0] == 0 and ks[-1] == 160
+
+
+def test_snapshots_panels(run):
+    fig = plot_snapshots(run)
+    ks = snapshot_periods(run)
+    cap = run.metrics["capture_period"]
+    assert ks[-1] == cap  # stopped at capture: the capture is the last evenly spaced one
+    panels = [ax for ax in fig.axes if ax.get_visible() and (ax.get_gid() or "").startswith(
+        "snapshot-")]
+    assert [ax.get_gid() for ax in panels] == [f"snapshot-{k}" for k in ks]
+    m = run.arrays["robot_pose"].shape[1]
+    for i, (ax, k) in enumerate(zip(panels, ks)):
+        assert _is_equal_aspect(ax)
+        assert ax.get_title().startswith(f"({'abcdefg'[i]}) period {k}")
+        (robots,) = by_gid(ax.collections, "robots")
+        verts = np.array([p.vertices[:3] for p in robots.get_paths()])
+        assert verts.shape == (m, 3, 2)
+        size = np.linalg.norm(verts[0, 0] - verts[0, 1:].mean(axis=0))
+        np.testing.assert_allclose(verts, robot_triangles(run.arrays["robot_pose"][k], size))
+        (trails,) = by_gid(ax.collections, "robot-trails")
+        assert len(trails.get_segments()) == m
+        (hunt,) = by_gid(ax.patches, "hunting-circle")
+        np.testing.assert_allclose(hunt.center, run.arrays["prey_pose"][k, :2])
+        assert sorted(t.get_text() for t in by_gid(ax.texts, "robot-label-h")) == \
+            sorted(f"h{j}" for j in range(1, m + 1))
+    assert "(capture)" in panels[-1].get_title()
+    assert all(ax.get_ylabel() == "y (L)" for ax in panels[::3])
+    assert all(ax.get_xlabel() == "x (L)" for ax in panels[-3:])
+    # All panels share one view.
+    assert len({ax.get_xlim() for ax in panels}) == 1
+
+
+def test_snapshots_custom_periods_and_errors(run):
+    fig = plot_snapshots(run, periods=[0, 50])
+    assert len([ax for ax in fig.axes if ax.get_visible()]) == 2
+    with pytest.raises(ValueError, match="periods"):
+        plot_snapshots(run, periods=[0, 10_000])
+
+
+def test_robot_triangles_point_along_heading():
+    tri = robot_triangles(np.array([[1.0, 2.0, np.pi / 2]]), 1.0)[0]
+    np.testing.assert_allclose(tri[0], [1.0, 2.62], atol=1e-12)  # the nose is ahead (+y)
+    assert tri[1:, 1].max() < 2.0  # the tail behind
+
+
+def test_ring_quality_numbers_and_figure(run):
+    q = ring_quality(run)
+    m = run.arrays["robot_pose"].shape[1]
+    assert q["gaps_deg"].sum() == pytest.approx(360.0)
+    assert q["gaps_deg"].min() == pytest.approx(run.metrics["ring_gap_deg_min"])
+    assert q["gaps_deg"].max() == pytest.approx(run.metrics["ring_gap_deg_max"])
+    assert np.max(np.abs(q["radial_error"])) == pytest.approx(run.metrics["radius_error_max"])
+    assert q["ideal_gap_deg"] == pytest.approx(360.0 / m)
+    assert sorted(q["order"]) == list(range(m))
+
+    fig = plot_ring_quality(run)
+    ax, bx, cx = fig.axes[:3]
+    assert _is_equal_aspect(ax) and ax.get_xlabel() == "x (L)" and ax.get_ylabel() == "y (L)"
+    assert len(by_gid(ax.texts, "gap-label")) == m
+    bars = bx.containers[0]
+    np.testing.assert_allclose([b.get_height() for b in bars], q["gaps_deg"])
+    (ideal,) = by_gid(bx.lines, "ideal-gap")
+    assert ideal.get_ydata()[0] == pytest.approx(360.0 / m)
+    assert bx.get_ylabel() == "angular gap (deg)" and bx.get_xlabel()
+    (pts,) = by_gid(cx.collections, "radius-points")
+    np.testing.assert_allclose(pts.get_offsets()[:, 1], q["radial_error"])
+    assert cx.get_xlabel() == "robot" and "c_r" in cx.get_ylabel()
+
+
+def test_plot_all_writes_every_figure(run, tmp_path):
+    written = plot_all(run, tmp_path / "png")
+    assert set(written) == set(PLOTS) == {"trajectory", "radial_error", "f_ab", "snapshots",
+                                          "ring_quality"}
+    from matplotlib.image import imread
+
+    for name, (path,) in written.items():
+        assert path == tmp_path / "png" / f"{name}.png"
+        img = imread(path)
+        assert img.shape[1] >= 800 and img[..., :3].std() > 0.05, name
+    with pytest.raises(ValueError, match="fmt"):
+        plot_all(run, tmp_path, "jpg")
+
+
+def test_plot_command(tmp_path):
+    from typer.testing import CliRunner
+
+    from swarmhunt.cli import app
+
+    short = swarmhunt.simulate("paper-sim1", seed=1, periods=12)
+    short.save(tmp_path / "r", plots=False)
+    res = CliRunner().invoke(app, ["plot", str(tmp_path / "r"), "--format", "svg"])
+    assert res.exit_code == 0, res.output
+    for name in PLOTS:
+        assert "<svg" in (tmp_path / "r" / f"{name}.svg").read_text()
+    plot_ring_quality(short, tmp_path / "ring.pdf")
+    assert (tmp_path / "ring.pdf").read_bytes().startswith(b"%PDF")
+    res = CliRunner().invoke(app, ["plot", str(tmp_path / "r"), "--format", "gif"])
+    assert res.exit_code == 2 and "allowed" in res.output
+    res = CliRunner().invoke(app, ["plot", str(tmp_path / "nothing")])
+    assert res.exit_code == 2 and "not a run folder" in " ".join(res.output.split())
+
+
+def test_paper_sim2_figures_draw_the_obstacles():
+    from swarmhunt.plotting import obstacle_moves
+
+    r = swarmhunt.simulate("paper-sim2", periods=30)
+    n_parts = len(r.arrays["obstacle_part_closed"])
+    moving = obstacle_moves(r)
+    assert n_parts >= 11 and moving.sum() == 1              # the rotating cross moves
+    ax = plot_trajectory(r).axes[0]
+    drawn = by_gid(ax.lines + ax.patches, "obstacle")
+    final = [a for a in drawn if a.get_gid() == "obstacle"]
+    earlier = [a for a in drawn if a.get_gid() == "obstacle-earlier"]
+    assert len(final) == n_parts and len(earlier) >= 2 * 2  # the cross's 2 arms, earlier too
+    assert len(by_gid(ax.lines, "robot-path-")) == 8
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert "still obstacle" in labels and "moving obstacle" in labels
+
+    fig = plot_snapshots(r)
+    panels = [a for a in fig.axes if (a.get_gid() or "").startswith("snapshot-")]
+    assert len(panels) == len(snapshot_periods(r)) == 6
+    for a in panels:
+        assert _is_equal_aspect(a)
+        assert len(by_gid(a.lines + a.patches, "obstacle")) == n_parts
+    # The cross is drawn where it is at each panel's time.
+    lines = [[ln.get_xydata() for ln in by_gid(a.lines, "obstacle")] for a in (panels[0],
+                                                                               panels[-1])]
+    moved = [not np.allclose(u, v) for u, v in zip(*lines)]
+    assert sum(moved) == 2                                   # the cross's two arms only
+    fig = plot_ring_quality(r)
+    assert len(by_gid(fig.axes[0].texts, "gap-label")) == 8

@@ -124,21 +124,137 @@ def params():
 @app.command()
 def check(
     scenario: str = typer.Argument(..., help="built-in name or TOML path"),
-    strict: bool = typer.Option(False, "--strict", help="exit 1 when a sufficient condition fails"),
+    strict: bool = typer.Option(False, "--strict",
+                                help="exit 1 when a sufficient condition fails"),
+    seed: Optional[int] = typer.Option(
+        None, min=0, help="seed of the run that measures μ, and the sweep's first seed "
+                          "(default: the scenario's)"),
+    periods: Optional[int] = typer.Option(
+        None, min=1, help="period limit of that run and of every sweep run "
+                          "(default: the scenario's max_periods)"),
+    sweep: bool = typer.Option(
+        False, "--sweep", help="also run the scenario over a grid of Γ and c_1 and write "
+                               "sweep.csv and sweep.png"),
+    gammas: str = typer.Option(
+        "0.2:2.6:0.1", "--gammas",
+        help="sweep: Γ values, START:STOP:STEP (STOP included) or A,B,C"),
+    c1: str = typer.Option(
+        "0.4,0.8,1.2", "--c1", help="sweep: c_1 (attraction_gain) values, A,B,C or "
+                                    "START:STOP:STEP"),
+    seeds: int = typer.Option(
+        4, "--seeds", min=1, help="sweep: seeds per grid point (the first seed and the next)"),
+    out: Optional[Path] = typer.Option(
+        None, help="sweep: output folder (default: a new folder under runs/)"),
 ):
-    """The paper's stability conditions (Sec 4) for a scenario, one row each."""
-    from .stability import conditions
+    """The paper's stability conditions (Sec 4) for a scenario, one row each.
+
+    Theorem 2's μ is measured from one run of the scenario (stopping at capture). With
+    --sweep, also runs the grid of Γ and c_1 and draws capture period against Γ with the bounds.
+    """
+    from .run import simulate
+    from .scenario import ScenarioError
+    from .stability import conditions, mu_from_run
 
     sc = _load(scenario)
-    rows = conditions(sc.model_params, sc.control_period, len(sc.robots))
+    base_seed = seed if seed is not None else sc.seed
+    grid = None
+    if sweep:                                   # bad grid options fail before anything runs
+        from .sweep import GridError, grid_points, parse_values, seed_list
+
+        try:
+            grid = (parse_values(gammas, "--gammas"), parse_values(c1, "--c1"),
+                    seed_list(base_seed, seeds, "--seeds"))
+            grid_points(sc, *grid, periods)
+        except (GridError, ScenarioError) as e:
+            err_console.print(f"[bold red]error:[/] {e}", highlight=False)
+            raise typer.Exit(2)
+    with console.status(f"running {sc.name} (seed {base_seed}) to measure Theorem 2's μ ..."):
+        try:
+            measured = simulate(sc, seed=base_seed, periods=periods)
+        except ScenarioError as e:
+            err_console.print(f"[bold red]error:[/] {e}", highlight=False)
+            raise typer.Exit(2)
+        mu = mu_from_run(measured)
+    obs = sc.obstacle_set()
+    moving = [i for i, k in enumerate(obs.kind) if k == 3]       # dynamic obstacles (k' = 3)
+    rows = conditions(sc.model_params, sc.control_period, len(sc.robots),
+                      obstacle_speeds=[float(obs.max_boundary_speed()[i]) for i in moving],
+                      obstacle_names=[obs.names[i] for i in moving], mu=mu.mu)
     table = Table("condition", "bound", "value", "holds", "what it means here",
                   title=f"{sc.name}: Γ = {sc.control_period}, m = {len(sc.robots)}")
     for r in rows:
         mark = {True: "[green]yes[/]", False: "[red]no[/]", None: "n/a"}[r.holds]
         table.add_row(r.name, r.bound, r.value, mark, r.meaning)
     console.print(table)
+    mm = measured.metrics
+    how = (f"captured at period {mm['capture_period']}" if mm["captured"]
+           else "not captured")
+    used = (f"μ measured from one run: seed {base_seed}, {mm['periods']} periods ({how}); "
+            f"{mu.valid} robot-periods valid, {mu.following} following barriers left out")
+    if mu.mu is None:
+        console.print(f"Theorem 2: {used}; no robot-period had a valid μ_j, so Theorem 2 "
+                      "is not checked.", highlight=False)
+    else:
+        k, j = mu.argmax
+        p = sc.model_params
+        console.print(
+            f"Theorem 2: {used}. μ = max μ_j(k) = {mu.mu:.4g}, reached at period {k} by robot "
+            f"h{j + 1} (δ_jabx' = {mu.delta_at_max:.3g}); median μ_j = {mu.mu_median:.3g}.",
+            highlight=False)
+        if mu.mu_prime is not None:
+            x = (sc.control_period * p.repulsion_gain
+                 * p.avoid_distance_robot ** p.repulsion_exponent_robot * mu.mu_prime)
+            console.print(f"Theorem 3 (equal parameters): μ' = {mu.mu_prime:.4g}, "
+                          f"Γ d_1 (a_dis^1)^(d_2) μ' = {x:.4g} (the same test as Theorem 2).",
+                          highlight=False)
+        else:
+            console.print("Theorem 3 (equal parameters) does not apply: robots sensed obstacles "
+                          "whose a_dis^k' or d_2^k' differ from the robots'.", highlight=False)
+    if grid is not None:
+        import datetime as dt
+
+        from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn,
+                                   TimeRemainingColumn)
+
+        from .sweep import sweep_to_files
+
+        if out is None:
+            stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+            out = Path("runs") / f"{sc.name}-sweep-{stamp}"
+            n = 1
+            while out.exists():
+                n += 1
+                out = Path("runs") / f"{sc.name}-sweep-{stamp}-{n}"
+        g_list, c_list, s_list = grid
+        console.print(f"sweep: {len(g_list)} Γ × {len(c_list)} c_1 × {len(s_list)} seeds "
+                      f"({s_list[0]}..{s_list[-1]}) = {len(g_list) * len(c_list) * len(s_list)} "
+                      "runs", highlight=False)
+        with Progress("[progress.description]{task.description}", BarColumn(),
+                      MofNCompleteColumn(), "runs", TimeElapsedColumn(), TimeRemainingColumn(),
+                      console=console, transient=True) as bar:
+            task = bar.add_task("sweep", total=len(g_list) * len(c_list) * len(s_list))
+
+            def _progress(done, total, rec):
+                bar.update(task, completed=done, description=(
+                    f"Γ = {rec['gamma']:g}, c_1 = {rec['attraction_gain']:g}, "
+                    f"seed {rec['seed']}"))
+
+            res = sweep_to_files(sc, g_list, c_list, s_list, out, periods, _progress)
+        recs = res["records"]
+        caught = sum(r["captured"] for r in recs)
+        console.print(f"sweep: {len(recs)} of {res['total']} runs in {res['seconds']:.1f} s, "
+                      f"{caught} captured; wrote {res['csv']}"
+                      + (f" and {res['png']}" if res["png"] else ""), highlight=False)
+        if res["interrupted"]:
+            console.print(f"[yellow]interrupted:[/] the CSV keeps the {len(recs)} finished runs",
+                          highlight=False)
+            raise typer.Exit(130)
     if strict and any(r.holds is False for r in rows):
         raise typer.Exit(1)
+
+
+from .cli_viz import register as _register_viz  # noqa: E402  (plot, animate, report)
+_register_viz(app)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -223,7 +223,8 @@ class Run:
                         np.minimum(t, plan[:, 3]), self.params)
 
     def save(self, out_dir: str | Path, plots: bool = True) -> Path:
-        """Write run.npz, metrics.json, scenario.toml (and trajectory.png) into out_dir."""
+        """Write run.npz, metrics.json, scenario.toml (and, with plots, every figure of
+        ``plotting.plot_all`` as PNG) into out_dir."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(out / "run.npz", **self.arrays)
@@ -232,9 +233,9 @@ class Run:
             f"# Fully resolved scenario of this run: `swarmhunt run {out / 'scenario.toml'}`"
             " repeats it.\n" + self.scenario.to_toml())
         if plots:
-            from .plotting import plot_trajectory
+            from .plotting import plot_all
 
-            plot_trajectory(self, out / "trajectory.png")
+            plot_all(self, out)
         return out
 
 

@@ -1,0 +1,246 @@
+"""Animations of a recorded :class:`~swarmhunt.run.Run`: GIF (Pillow) or MP4 (ffmpeg).
+
+Each period is drawn as ``substeps`` frames at t = 0, Γ/substeps, ..., from the exact closed
+form (:meth:`Run.poses_at` for the robots, the prey's speed law for the prey), then one frame
+for the last recorded state: ``periods * substeps + 1`` frames in all. So the
+stop-rotate-translate motion shows: a robot first turns on the spot, then drives straight.
+
+GIF needs only Pillow (a matplotlib dependency). MP4 uses the ffmpeg binary that the PyPI
+package ``imageio-ffmpeg`` ships (``pip install 'swarmhunt[anim]'``). matplotlib is imported
+inside the functions and drawn on the Agg canvas, never pyplot.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+
+FORMATS = ("gif", "mp4")
+FPS = 20
+SUBSTEPS = 5
+TRAIL_PERIODS = 6
+SIZE_IN = 4.8  # inches, square: 480 x 480 pixels for GIF, 768 x 768 (a multiple of 16) for MP4
+DPI = {"gif": 100, "mp4": 160}
+AXES_BOX = (0.115, 0.2, 0.865, 0.72)  # left, bottom, width, height (figure fractions)
+GIF_HOLD_MS = 1500  # the last GIF frame stays this long before the loop restarts
+
+
+def prey_at(run, period: int, t: float) -> np.ndarray:
+    """Exact prey position (2,) at time t ∈ [0, Γ] into ``period`` (eq (7) in closed form).
+
+    Within a period the prey runs straight along the heading it chose at the period start
+    (recorded in the next state) with its speed law from the period's start speed and mode.
+    """
+    from .prey import prey_advance
+
+    prey = run.arrays["prey_pose"]
+    n = run.arrays["prey_mode"].shape[0]
+    if not 0 <= period < n:
+        raise ValueError(f"period = {period}: allowed 0..{n - 1}")
+    gamma = run.scenario.control_period
+    if not 0.0 <= t <= gamma:
+        raise ValueError(f"t = {t}: allowed [0, {gamma}]")
+    P = run.scenario.model_params.to_array(gamma)
+    s, _ = prey_advance(float(prey[period, 3]), int(run.arrays["prey_mode"][period]), float(t), P)
+    h = float(prey[period + 1, 2])
+    return np.array([prey[period, 0] + s * np.cos(h), prey[period, 1] + s * np.sin(h)])
+
+
+def count_frames(run, substeps: int = SUBSTEPS) -> int:
+    """Frames of an animation: ``substeps`` per period plus the last state."""
+    return run.arrays["plan"].shape[0] * int(substeps) + 1
+
+
+def frame_states(run, substeps: int = SUBSTEPS) -> dict:
+    """The instants of every frame and what is drawn there.
+
+    Returns dict(period (F,) int, t (F,) time into the period (T), robots (F, m, 3) exact
+    poses, prey (F, 2) exact positions), F = :func:`count_frames`.
+    """
+    substeps = int(substeps)
+    if substeps < 1:
+        raise ValueError(f"substeps = {substeps}: must be >= 1")
+    gamma = run.scenario.control_period
+    n = run.arrays["plan"].shape[0]
+    F = count_frames(run, substeps)
+    m = run.arrays["robot_pose"].shape[1]
+    period = np.empty(F, dtype=np.int64)
+    t = np.empty(F)
+    robots = np.empty((F, m, 3))
+    prey = np.empty((F, 2))
+    f = 0
+    for k in range(n):
+        for i in range(substeps):
+            ti = gamma * i / substeps
+            period[f], t[f] = k, ti
+            robots[f] = run.poses_at(k, ti) if i else run.arrays["robot_pose"][k]
+            prey[f] = prey_at(run, k, ti) if i else run.arrays["prey_pose"][k, :2]
+            f += 1
+    period[f], t[f] = n, 0.0
+    robots[f] = run.arrays["robot_pose"][n]
+    prey[f] = run.arrays["prey_pose"][n, :2]
+    return dict(period=period, t=t, robots=robots, prey=prey)
+
+
+def _figure(run, states: dict, dpi: int):
+    """The animation's figure (fixed layout, so every frame has the same pixels), the arena
+    view and the period counter."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from .plotting import (
+        FONT,
+        ArenaView,
+        _title,
+        arena_legend_handles,
+        arena_limits,
+        obstacle_points,
+    )
+
+    fig = Figure(figsize=(SIZE_IN, SIZE_IN), dpi=dpi)
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes(AXES_BOX)
+    p = run.scenario.model_params
+    gamma = run.scenario.control_period
+    times = np.unique(np.round(np.linspace(0, states["period"][-1], 25))) * gamma
+    lo, hi = arena_limits(np.concatenate([states["robots"][..., :2].reshape(-1, 2),
+                                          states["prey"], obstacle_points(run, times)]),
+                          run.arrays["prey_pose"][:, :2], p.hunting_radius, margin=0.03)
+    # Widen the shorter side so that the equal-aspect view fills the fixed axes box.
+    box = AXES_BOX[3] / AXES_BOX[2]
+    size = hi - lo
+    if size[1] / size[0] < box:
+        grow = size[0] * box - size[1]
+        lo, hi = lo - [0.0, grow / 2], hi + [0.0, grow / 2]
+    else:
+        grow = size[1] / box - size[0]
+        lo, hi = lo - [grow / 2, 0.0], hi + [grow / 2, 0.0]
+    span = float(np.max(hi - lo))
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_xlabel("x (L)", fontsize=FONT)
+    ax.set_ylabel("y (L)", fontsize=FONT)
+    ax.tick_params(labelsize=FONT - 1)
+    ax.grid(True, lw=0.3, color="0.9", zorder=0)
+    fig.suptitle(_title(run), fontsize=FONT, y=0.99)
+    view = ArenaView(ax, run, size=0.035 * span, font=FONT - 2)
+    counter = ax.text(0.015, 0.985, "", transform=ax.transAxes, ha="left", va="top",
+                      fontsize=FONT - 1.5, family="monospace", zorder=6, gid="period-counter",
+                      bbox=dict(boxstyle="round,pad=0.3", fc="white", ec="0.7", alpha=0.9))
+    fig.legend(handles=arena_legend_handles(run), loc="lower center", ncol=3,
+               fontsize=FONT - 1.5, frameon=False, handlelength=2.0, columnspacing=1.0,
+               bbox_to_anchor=(0.5, 0.0))
+    return fig, view, counter
+
+
+def _counter_text(run, k: int, t: float) -> str:
+    from .prey import PREY_MODE_NAMES
+
+    n = run.arrays["plan"].shape[0]
+    gamma = run.scenario.control_period
+    line = f"period {k:>{len(str(n))}d}/{n}  t = {t:.2f} T  (time {k * gamma + t:.2f} T)"
+    if k < n:
+        line += f"\nprey: {PREY_MODE_NAMES[int(run.arrays['prey_mode'][k])]}"
+    cap = run.metrics.get("capture_period")
+    if cap is not None and k >= cap:
+        line += ("\n" if k >= n else ", ") + f"captured at period {cap}"
+    return line
+
+
+def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERIODS,
+                  dpi: int = 100):
+    """Yield every frame as an (H, W, 3) uint8 RGB array, in order."""
+    from .plotting import mode_at
+
+    states = frame_states(run, substeps)
+    fig, view, counter = _figure(run, states, dpi)
+    mode = np.asarray(run.arrays["control_mode"])
+    m = states["robots"].shape[1]
+    back = max(int(trail_periods), 0) * int(substeps)
+    for f in range(len(states["t"])):
+        k, t = int(states["period"][f]), float(states["t"][f])
+        f0 = max(0, f - back)
+        view.update(k, t, states["robots"][f], states["prey"][f],
+                    trails=[states["robots"][f0:f + 1, j, :2] for j in range(m)],
+                    prey_trail=states["prey"][f0:f + 1],
+                    mode=mode_at(mode, k))
+        counter.set_text(_counter_text(run, k, t))
+        fig.canvas.draw()
+        yield np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def animate(run, path: str | Path, fmt: Optional[str] = None, fps: int = FPS,
+            substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERIODS,
+            dpi: Optional[int] = None,
+            progress: Optional[Callable[[int, int], None]] = None) -> int:
+    """Write an animation of ``run`` to ``path``; returns the number of frames.
+
+    fmt: "gif" or "mp4" (default: from the suffix of ``path``). fps: frames per second.
+    substeps: frames per period. trail_periods: trail length, in periods. dpi: pixels per
+    inch of the 6.4-inch square frame (default 80 for GIF, 100 for MP4).
+    progress: called as ``progress(frames_done, frames_total)``.
+    """
+    path = Path(path)
+    fmt = (fmt or path.suffix.lstrip(".") or "gif").lower()
+    if fmt not in FORMATS:
+        raise ValueError(f"fmt = {fmt!r}: allowed {', '.join(FORMATS)}")
+    if int(fps) < 1:
+        raise ValueError(f"fps = {fps}: must be >= 1")
+    dpi = int(dpi or DPI[fmt])
+    total = count_frames(run, substeps)
+    frames = render_frames(run, substeps, trail_periods, dpi)
+    if fmt == "gif":
+        _write_gif(frames, path, fps, total, progress)
+    else:
+        _write_mp4(frames, path, fps, total, progress)
+    return total
+
+
+def _write_gif(frames, path: Path, fps: int, total: int, progress) -> None:
+    from PIL import Image
+
+    images = []
+    for i, rgb in enumerate(frames, 1):
+        images.append(Image.fromarray(rgb).quantize(colors=128,
+                                                    method=Image.Quantize.FASTOCTREE))
+        if progress:
+            progress(i, total)
+    durations = [max(20, round(1000 / fps))] * len(images)
+    durations[-1] = max(durations[-1], GIF_HOLD_MS)
+    images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
+                   duration=durations, loop=0, disposal=1)
+
+
+def ffmpeg_exe() -> str:
+    """The ffmpeg binary shipped by ``imageio-ffmpeg``; RuntimeError if not installed."""
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise RuntimeError("MP4 needs the ffmpeg that the package imageio-ffmpeg ships: "
+                           "pip install 'swarmhunt[anim]' (GIF works without it)") from None
+    return imageio_ffmpeg.get_ffmpeg_exe()
+
+
+def _write_mp4(frames, path: Path, fps: int, total: int, progress) -> None:
+    ffmpeg_exe()
+    import imageio_ffmpeg
+
+    writer = None
+    try:
+        for i, rgb in enumerate(frames, 1):
+            if writer is None:
+                h, w = rgb.shape[:2]
+                writer = imageio_ffmpeg.write_frames(
+                    str(path), (w, h), fps=fps, codec="libx264", pix_fmt_in="rgb24",
+                    pix_fmt_out="yuv420p", macro_block_size=16, quality=7,
+                    ffmpeg_log_level="error")
+                writer.send(None)
+            writer.send(np.ascontiguousarray(rgb).tobytes())
+            if progress:
+                progress(i, total)
+    finally:
+        if writer is not None:
+            writer.close()

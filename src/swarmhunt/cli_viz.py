@@ -1,0 +1,112 @@
+"""Commands that draw recorded runs: ``plot``, ``animate``, ``report``.
+
+``register(app)`` adds them to the ``swarmhunt`` Typer app (``cli.py`` calls it). They read a
+run folder written by ``swarmhunt run`` (or :meth:`Run.save`) and never step the world.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+
+def _load_run(run_dir: Path):
+    from .cli import err_console
+    from .run import load_run
+    from .scenario import ScenarioError
+
+    try:
+        return load_run(run_dir)
+    except (FileNotFoundError, ScenarioError, ValueError, KeyError, OSError) as e:
+        err_console.print(f"[bold red]error:[/] {e}", highlight=False)
+        raise typer.Exit(2)
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``plot``, ``animate`` and ``report`` commands to ``app``."""
+
+    @app.command()
+    def plot(
+        run_dir: Path = typer.Argument(..., help="a run folder (from `swarmhunt run`)"),
+        format: str = typer.Option("png", "--format", "-f",
+                                   help="png, svg or pdf (or several, comma-separated)"),
+    ):
+        """Write every figure of a run into its folder: trajectory (Fig 5), radial_error
+        (Fig 6), f_ab (Fig 7), snapshots (Fig 8 style) and ring_quality."""
+        from .cli import console, err_console
+        from .plotting import FORMATS, plot_all
+
+        fmts = [f.strip().lower() for f in format.split(",") if f.strip()]
+        bad = [f for f in fmts if f not in FORMATS]
+        if bad or not fmts:
+            err_console.print(f"[bold red]error:[/] --format {format}: allowed "
+                              f"{', '.join(FORMATS)}", highlight=False)
+            raise typer.Exit(2)
+        run = _load_run(run_dir)
+        written = plot_all(run, run_dir, fmts)
+        for paths in written.values():
+            for p in paths:
+                console.print(str(p), highlight=False)
+
+    @app.command()
+    def animate(
+        run_dir: Path = typer.Argument(..., help="a run folder (from `swarmhunt run`)"),
+        format: str = typer.Option("gif", "--format", "-f", help="gif or mp4"),
+        fps: int = typer.Option(20, min=1, max=120, help="frames per second"),
+        substeps: int = typer.Option(5, min=1, max=100,
+                                     help="frames per control period (the motion inside a "
+                                          "period is exact)"),
+        out: Optional[Path] = typer.Option(None, help="output file (default: "
+                                                      "RUN_DIR/animation.FORMAT)"),
+    ):
+        """Animate a run: oriented robots, trails, prey, rings, period counter; GIF through
+        Pillow, MP4 through the ffmpeg of imageio-ffmpeg (pip install 'swarmhunt[anim]')."""
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        from . import animate as anim
+        from .cli import console, err_console
+
+        fmt = format.lower()
+        if fmt not in anim.FORMATS:
+            err_console.print(f"[bold red]error:[/] --format {format}: allowed "
+                              f"{', '.join(anim.FORMATS)}", highlight=False)
+            raise typer.Exit(2)
+        if fmt == "mp4":
+            try:
+                anim.ffmpeg_exe()
+            except RuntimeError as e:
+                err_console.print(f"[bold red]error:[/] {e}", highlight=False)
+                raise typer.Exit(2)
+        run = _load_run(run_dir)
+        path = out if out is not None else run_dir / f"animation.{fmt}"
+        total = anim.count_frames(run, substeps)
+        with Progress("[progress.description]{task.description}", BarColumn(),
+                      MofNCompleteColumn(), "frames", TimeElapsedColumn(), TimeRemainingColumn(),
+                      console=console, transient=True) as bar:
+            task = bar.add_task(f"rendering {path.name}", total=total)
+            n = anim.animate(run, path, fmt=fmt, fps=fps, substeps=substeps,
+                             progress=lambda k, t: bar.update(task, completed=k))
+        console.print(f"{path} ({n} frames, {n / fps:.1f} s at {fps} fps)", highlight=False)
+
+    @app.command()
+    def report(
+        run_dir: Path = typer.Argument(..., help="a run folder (from `swarmhunt run`)"),
+        out: Optional[Path] = typer.Option(None, help="output file (default: "
+                                                      "RUN_DIR/report.html)"),
+    ):
+        """Write one self-contained report.html: scenario, parameters, stability checks,
+        metrics, figures and an interactive replay (opens offline)."""
+        from .cli import console
+        from .report import write_report
+
+        run = _load_run(run_dir)
+        path = write_report(run, out if out is not None else run_dir / "report.html")
+        console.print(f"{path} ({path.stat().st_size / 1e6:.2f} MB)", highlight=False)

@@ -1,0 +1,126 @@
+"""Animations: frame count, exact in-period poses, GIF and MP4 output, the command."""
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import swarmhunt
+from swarmhunt.animate import (
+    animate, count_frames, frame_states, prey_at, render_frames,
+)
+
+PERIODS = 6
+
+
+@pytest.fixture(scope="module")
+def run():
+    return swarmhunt.simulate("paper-sim1", seed=1, periods=PERIODS)
+
+
+def test_frames_are_exact_closed_form_poses(run):
+    sub = 4
+    st = frame_states(run, sub)
+    n = run.arrays["plan"].shape[0]
+    assert n == PERIODS
+    assert len(st["t"]) == count_frames(run, sub) == n * sub + 1
+    gamma = run.scenario.control_period
+    # Whole periods are the recorded states, in between the closed form of Run.poses_at.
+    np.testing.assert_array_equal(st["robots"][::sub], run.arrays["robot_pose"])
+    np.testing.assert_array_equal(st["prey"][::sub], run.arrays["prey_pose"][:, :2])
+    f = 2 * sub + 3
+    assert st["period"][f] == 2 and st["t"][f] == pytest.approx(3 * gamma / sub)
+    np.testing.assert_allclose(st["robots"][f], run.poses_at(2, 3 * gamma / sub), atol=1e-12)
+    # The prey's closed form ends where the next state starts.
+    for k in range(n):
+        np.testing.assert_allclose(prey_at(run, k, gamma), run.arrays["prey_pose"][k + 1, :2],
+                                   atol=1e-12)
+    with pytest.raises(ValueError, match="period"):
+        prey_at(run, n, 0.0)
+
+
+def test_turns_happen_on_the_spot_inside_a_period(run):
+    """Stop-rotate-translate: while turning, a robot's position stays put."""
+    plan = run.arrays["plan"][0]
+    j = int(np.argmax(np.abs(plan[:, 0])))         # the robot that turns most in period 0
+    t_turn = plan[j, 1]
+    assert abs(plan[j, 0]) > 0.3 and t_turn > 0
+    mid = run.poses_at(0, 0.5 * t_turn)[j]
+    start = run.arrays["robot_pose"][0, j]
+    np.testing.assert_allclose(mid[:2], start[:2])
+    assert abs(mid[2] - start[2]) > 0.05                # ... but its heading changed
+
+
+def test_frames_differ_while_turning(run):
+    frames = render_frames(run, substeps=3, dpi=40)
+    a, b = next(frames), next(frames)
+    assert a.shape == b.shape and a.shape[2] == 3 and a.dtype == np.uint8
+    assert np.any(a != b)
+
+
+def test_gif_frame_count(run, tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "a.gif"
+    seen = []
+    n = animate(run, out, substeps=3, fps=10, progress=lambda k, t: seen.append((k, t)))
+    assert n == PERIODS * 3 + 1
+    assert seen[-1] == (n, n) and len(seen) == n
+    with Image.open(out) as im:
+        assert im.n_frames == n
+        assert im.size == (480, 480)
+        assert im.info["duration"] == 100
+
+
+def test_mp4_frame_count(run, tmp_path):
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg",
+                                         reason="MP4 needs imageio-ffmpeg (extra 'anim')")
+    out = tmp_path / "a.mp4"
+    n = animate(run, out, substeps=2, fps=10)
+    assert n == PERIODS * 2 + 1
+    frames, secs = imageio_ffmpeg.count_frames_and_secs(str(out))
+    assert frames == n
+    assert secs == pytest.approx(n / 10, abs=0.15)
+
+
+def test_bad_arguments(run, tmp_path):
+    with pytest.raises(ValueError, match="fmt"):
+        animate(run, tmp_path / "a.avi")
+    with pytest.raises(ValueError, match="substeps"):
+        frame_states(run, 0)
+
+
+def test_animate_command(run, tmp_path):
+    from swarmhunt.cli import app
+
+    run.save(tmp_path / "r", plots=False)
+    res = CliRunner().invoke(app, ["animate", str(tmp_path / "r"), "--substeps", "2",
+                                   "--fps", "8"])
+    assert res.exit_code == 0, res.output
+    from PIL import Image
+
+    with Image.open(tmp_path / "r" / "animation.gif") as im:
+        assert im.n_frames == PERIODS * 2 + 1
+    assert f"{PERIODS * 2 + 1} frames" in res.output
+    res = CliRunner().invoke(app, ["animate", str(tmp_path / "r"), "--format", "webm"])
+    assert res.exit_code == 2 and "allowed" in res.output
+
+
+def test_obstacles_move_in_the_animation(tmp_path):
+    """paper-sim2: the rotating cross is drawn at each frame's own time."""
+    from swarmhunt.animate import _figure
+    from swarmhunt.plotting import obstacle_moves
+
+    r = swarmhunt.simulate("paper-sim2", periods=4)
+    moving = np.flatnonzero(obstacle_moves(r))
+    assert moving.size >= 1
+    st = frame_states(r, 2)
+    _, view, _ = _figure(r, st, 40)
+    arts = view.obstacles
+    assert len(arts) >= r.arrays["obstacle_kind"].size
+    before = [np.array(a.get_xydata() if hasattr(a, "get_xydata") else a.get_xy()).copy()
+              for a in arts]
+    view.update(4, 0.0, st["robots"][-1], st["prey"][-1])
+    after = [np.array(a.get_xydata() if hasattr(a, "get_xydata") else a.get_xy())
+             for a in arts]
+    changed = [not np.allclose(b, a) for b, a in zip(before, after)]
+    assert any(changed) and not all(changed)   # the cross moved, the still obstacles did not

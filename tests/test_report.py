@@ -1,0 +1,186 @@
+"""The HTML report: self-contained, complete, and its replay checked in a real browser."""
+
+import json
+import os
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import swarmhunt
+from swarmhunt.params import Params
+from swarmhunt.report import build_report, replay_data, write_report
+
+CHROMIUM = "/usr/bin/chromium"
+BROWSER_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+@pytest.fixture(scope="module")
+def run():
+    return swarmhunt.simulate("paper-sim1", seed=1, periods=40)
+
+
+@pytest.fixture(scope="module")
+def report_file(run, tmp_path_factory):
+    return write_report(run, tmp_path_factory.mktemp("report") / "report.html")
+
+
+@pytest.fixture(scope="module")
+def text(report_file):
+    return report_file.read_text(encoding="utf-8")
+
+
+def test_self_contained(text):
+    # No network and no other files: nothing is fetched by src/href, images are data URIs.
+    assert not re.search(r"""(src|href)\s*=\s*["'](?!data:|#)""", text)
+    assert "<link" not in text and "@import" not in text and "url(" not in text
+    assert not re.search(r"https?://", text)
+    imgs = re.findall(r'<img [^>]*src="([^"]+)"', text)
+    assert len(imgs) == 5 and all(s.startswith("data:image/png;base64,") for s in imgs)
+
+
+def test_contents(run, text):
+    assert "paper-sim1" in text and "Replay" in text
+    for r in Params.describe():             # every parameter, with its symbol
+        assert f"<code>{r['name']}</code>" in text
+    for key in run.metrics:
+        assert f"<code>{key}</code>" in text
+    for cond in ("Theorem 1", "Theorem 4", "Eq (26)", "Section 4.7"):
+        assert cond in text                  # the stability table
+    for j in range(1, 13):
+        assert f"<td>h{j}</td>" in text      # the robots' start table
+    assert 'name = "paper-sim1"' in text     # the resolved scenario file
+
+
+def test_embedded_data_is_the_record(run, text):
+    raw = re.search(r'<script type="application/json" id="run-data">(.*?)</script>', text,
+                    re.DOTALL).group(1)
+    data = json.loads(raw.replace("<\\/", "</"))
+    assert data == json.loads(json.dumps(replay_data(run)))
+    np.testing.assert_array_equal(np.array(data["robot_pose"]), run.arrays["robot_pose"])
+    np.testing.assert_array_equal(np.array(data["plan"]), run.arrays["plan"])
+    assert data["periods"] == 40 and data["m"] == 12
+
+
+def test_report_command(tmp_path):
+    from swarmhunt.cli import app
+
+    r = swarmhunt.simulate("paper-sim1", seed=1, periods=10)
+    r.save(tmp_path / "r", plots=False)
+    res = CliRunner().invoke(app, ["report", str(tmp_path / "r")])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "r" / "report.html").stat().st_size > 100_000
+    res = CliRunner().invoke(app, ["report", str(tmp_path / "missing")])
+    assert res.exit_code == 2
+
+
+def test_report_with_obstacles():
+    r = swarmhunt.simulate("paper-sim2", periods=5)
+    html = build_report(r)
+    data = replay_data(r)
+    assert len(data["obstacle_parts"]) == len(r.arrays["obstacle_part_closed"])
+    assert len(data["obstacle_motion"]) == len(r.arrays["obstacle_kind"])
+    assert "<h3>Obstacles</h3>" in html and "cross" in html
+
+
+# --- the replay in a real headless browser -----------------------------------------------------
+
+def _browser():
+    if not Path(CHROMIUM).exists():
+        pytest.skip(f"{CHROMIUM} is not installed (apt-get install chromium; .ci/run does it): "
+                    "the report's browser test is skipped")
+    sync_api = pytest.importorskip("playwright.sync_api",
+                                   reason="the Python package playwright (extra 'test') is "
+                                          "not installed: the report's browser test is skipped")
+    return sync_api
+
+
+def _drawn(page):
+    return page.evaluate("() => ({k: window.swarmReplay.period, t: window.swarmReplay.t, "
+                         "robots: window.swarmReplay.robots, prey: window.swarmReplay.prey})")
+
+
+def test_replay_in_headless_chromium(run, report_file, tmp_path):
+    sync_api = _browser()
+    from swarmhunt.animate import prey_at
+
+    pose = run.arrays["robot_pose"]
+    prey = run.arrays["prey_pose"]
+    n = run.arrays["plan"].shape[0]
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1100, "height": 900})
+            errors = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(report_file.as_uri())
+            page.wait_for_function("() => window.swarmReplay && window.swarmReplay.draws > 0")
+            d = _drawn(page)
+            assert d["k"] == 0
+            np.testing.assert_array_equal(d["robots"], pose[0])
+
+            slider = page.locator("#period")
+            slider.focus()
+            for _ in range(7):
+                page.keyboard.press("ArrowRight")
+            d = _drawn(page)
+            assert d["k"] == 7 and d["t"] == 0 and slider.input_value() == "7"
+            np.testing.assert_array_equal(d["robots"], pose[7])   # the recorded state
+            np.testing.assert_array_equal(d["prey"], prey[7, :2])
+            assert not np.allclose(pose[7, :, :2], pose[0, :, :2])
+
+            page.keyboard.press("End")
+            d = _drawn(page)
+            assert d["k"] == n
+            np.testing.assert_array_equal(d["robots"], pose[n])
+
+            box = slider.bounding_box()                            # a click near the middle
+            page.mouse.click(box["x"] + box["width"] * 0.5, box["y"] + box["height"] / 2)
+            d = _drawn(page)
+            k = int(slider.input_value())
+            assert 0 < k < n and d["k"] == k
+            np.testing.assert_array_equal(d["robots"], pose[k])
+
+            # Inside a period: the page's closed form equals Run.poses_at and the prey's law.
+            gamma = run.scenario.control_period
+            for k, frac in ((3, 0.1), (3, 0.5), (11, 0.9), (n - 1, 1.0)):
+                page.evaluate(f"() => window.swarmReplay.seek({k}, {frac * gamma})")
+                d = _drawn(page)
+                np.testing.assert_allclose(d["robots"], run.poses_at(k, frac * gamma),
+                                           atol=1e-9)
+                np.testing.assert_allclose(d["prey"], prey_at(run, k, frac * gamma), atol=1e-9)
+
+            # Play, then pause: time moved on, and the drawn poses are the closed form there.
+            page.evaluate("() => window.swarmReplay.seek(0, 0)")
+            page.select_option("#speed", "8")
+            page.click("#play")
+            page.wait_for_timeout(600)
+            page.click("#play")
+            d = _drawn(page)
+            assert not page.evaluate("() => window.swarmReplay.isPlaying()")
+            assert 0 < d["k"] * gamma + d["t"] < n * gamma
+            np.testing.assert_allclose(d["robots"], run.poses_at(d["k"], d["t"]), atol=1e-9)
+            assert slider.input_value() == str(d["k"])
+
+            slider.focus()
+            page.keyboard.press("Home")
+            for _ in range(20):
+                page.keyboard.press("ArrowRight")
+            shot = tmp_path / "report.png"
+            page.locator("#replay").screenshot(path=str(shot))    # canvas and controls
+            assert not errors, errors
+        finally:
+            browser.close()
+    from PIL import Image
+
+    with Image.open(shot) as im:
+        assert im.size[0] > 800 and im.size[1] > 500
+        px = np.asarray(im.convert("RGB"), dtype=float)
+        assert px.std() > 10                                  # not a blank page
+    keep = os.environ.get("SWARMHUNT_SCREENSHOT")             # for a human to look at
+    if keep:
+        shutil.copy(shot, keep)
