@@ -60,9 +60,10 @@ def run(
     periods: Optional[int] = typer.Option(None, min=1, help="period limit (default: the scenario's max_periods)"),
     out: Optional[Path] = typer.Option(None, help="output folder (default: a new folder under runs/)"),
     keep_going: bool = typer.Option(False, "--keep-going", help="run all periods even after capture"),
-    plots: bool = typer.Option(True, "--plots/--no-plots", help="write trajectory.png"),
+    plots: bool = typer.Option(True, "--plots/--no-plots",
+                               help="write the figures (trajectory, Figures 6-8, ring quality)"),
 ):
-    """Run one episode: progress bar, summary table, run.npz, metrics.json, scenario.toml, trajectory.png."""
+    """Run one episode: progress bar, summary table, run.npz, metrics.json, scenario.toml, figures."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from .run import simulate
