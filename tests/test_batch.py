@@ -75,12 +75,13 @@ def _grid_vs_brute(pose, pts, s_r):
     m, n = len(pose), len(pose) + len(pts)
     kinds = np.full(len(pts), 2, np.int64)
     cs, items, cell_of = np.empty(4 * n + 17, np.int64), np.empty(n, np.int64), np.empty(n, np.int64)
-    grid = build_grid(pose, pts, cs, items, cell_of)
+    cell_xy = np.empty((n, 2))
+    grid = build_grid(pose, pts, cs, items, cell_of, cell_xy)
     a_i, a_d = np.empty((m, 2), np.int64), np.empty((m, 2))
     b_i, b_d = np.empty((m, 2), np.int64), np.empty((m, 2))
     for j in range(m):
         nearest_two(j, pose, pts, kinds, s_r, a_i, a_d)
-        nearest_two_grid(j, pose, pts, s_r, grid, cs, items, b_i, b_d)
+        nearest_two_grid(j, pose, s_r, grid, cs, items, cell_xy, b_i, b_d)
     assert np.array_equal(a_i, b_i)
     assert np.array_equal(a_d, b_d)
 

@@ -109,3 +109,22 @@ def test_exact_min_distance_head_on_crossing():
     pb = np.array(plan_period(math.pi, math.pi, 0.9, gamma, W_M, W_AM, V_M, A_M))
     d = min_distance_in_period(0.0, 0.0, 0.0, pa, 0.6, 0.0, math.pi, pb, gamma, A_M)
     assert d == pytest.approx(0.0, abs=1e-7)  # sqrt of a squared distance ~1e-16
+
+
+def test_cutoff_keeps_the_minimum_exact_below_it():
+    rng = np.random.default_rng(8)
+    gamma = 0.6
+    for _ in range(300):
+        a = np.array([*rng.uniform(-1, 1, 2), rng.uniform(-math.pi, math.pi)])
+        b = np.array([*rng.uniform(-1, 1, 2), rng.uniform(-math.pi, math.pi)])
+        pa = np.array(plan_period(a[2], rng.uniform(-3, 3), rng.uniform(0, 2), gamma,
+                                  W_M, W_AM, V_M, A_M))
+        pb = np.array(plan_period(b[2], rng.uniform(-3, 3), rng.uniform(0, 2), gamma,
+                                  W_M, W_AM, V_M, A_M))
+        exact = min_distance_in_period(*a, pa, *b, pb, gamma, A_M)
+        cutoff = rng.uniform(0, 2)
+        got = min_distance_in_period(*a, pa, *b, pb, gamma, A_M, cutoff)
+        if exact < cutoff:
+            assert got == exact
+        else:
+            assert got >= cutoff and got >= exact

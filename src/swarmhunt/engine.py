@@ -20,7 +20,7 @@ from .collisions import (
 from .forces import dagl
 from .geometry import body_to_world, obstacle_distance
 from .obstacles import build_obstacles
-from .motion import min_distance_in_period, pose_at, plan_period, travel
+from .motion import min_distance_cs, pose_at, plan_period, travel
 from .params import (
     P_GAMMA, P_HUNTING_RADIUS, P_NEIGHBOUR_TOLERANCE, P_PERCEIVE_PREY_VELOCITY, P_PREY_RADIUS,
     P_RADIUS_TOLERANCE, P_ROBOT_MAX_ACCEL, P_ROBOT_MAX_SPEED, P_ROBOT_MAX_TURN_ACCEL,
@@ -144,16 +144,19 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
 
 @njit(cache=True)
 def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin, use_grid,
-                         grid, cell_start, items, cand, contacts, clock, k, t_contact, trav):
+                         grid, cell_start, items, cand, contacts, clock, k, t_contact, trav,
+                         hcs):
     """Exact minimum robot-robot distance over the period from the plans (eqs 12-16), and
     every robot-robot contact (centres closer than 2·radius). Pairs that cannot come closer
     than the best so far are skipped; with the grid only nearby pairs are visited."""
     m = pose.shape[0]
     best = math.inf
     s_max = 0.0
-    for i in range(m):                        # distance each robot covers this period
+    for i in range(m):          # distance each robot covers, and its heading after the turn
         trav[i] = travel(gamma - plan[i, 1], plan[i, 2], a_m)
         s_max = max(s_max, trav[i])
+        hcs[i, 0] = math.cos(pose[i, 2] + plan[i, 0])
+        hcs[i, 1] = math.sin(pose[i, 2] + plan[i, 0])
     reach = math.inf
     if use_grid:                     # an upper bound on the minimum: any start distance
         ub = math.inf
@@ -182,9 +185,9 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
             if d0 < best:
                 best = d0
             if d0 - si - trav[j] < max(best, 2.0 * radius):
-                d = min_distance_in_period(pose[i, 0], pose[i, 1], pose[i, 2], plan[i],
-                                           pose[j, 0], pose[j, 1], pose[j, 2], plan[j],
-                                           gamma, a_m)
+                d = min_distance_cs(pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i],
+                                    pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1], plan[j],
+                                    gamma, a_m, max(best, 2.0 * radius))
                 if d < best:
                     best = d
                 if d < 2.0 * radius and not (fb[i, FB_DISABLED] and fb[j, FB_DISABLED]):
@@ -218,12 +221,14 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, p
     plan = np.empty((m, 4))
     t_contact = np.empty(m)
     trav = np.empty(m)
+    hcs = np.empty((m, 2))
     prey_dist = np.empty(N_SAMPLES + 1)
     use_grid = n_all >= GRID_MIN_OBJECTS
     g_n = n_all if use_grid else 0
     cell_start = np.empty(4 * g_n + 17, dtype=np.int64)
     items = np.empty(g_n, dtype=np.int64)
     cell_of = np.empty(g_n, dtype=np.int64)
+    cell_xy = np.empty((g_n, 2))
     cand = np.empty(4096 if use_grid else 0, dtype=np.int64)
     grid = (0.0, 0.0, 1.0, 1, 1)
     gamma = P[P_GAMMA]
@@ -241,9 +246,10 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, p
         tx, ty = prey[PREY_X], prey[PREY_Y]
         done = True
         if use_grid:
-            grid = build_grid(pose, pts, cell_start, items, cell_of)
+            grid = build_grid(pose, pts, cell_start, items, cell_of, cell_xy)
             for j in range(m):
-                nearest_two_grid(j, pose, pts, s_r, grid, cell_start, items, nbr, nbr_dist)
+                nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr,
+                                 nbr_dist)
         else:
             for j in range(m):
                 nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist)
@@ -299,7 +305,7 @@ def run_world(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, p
         # --- exact minimum robot-robot distance over the period, robot contacts ------------
         best = _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
                                     use_grid, grid, cell_start, items, cand, contacts, clock,
-                                    k, t_contact, trav)
+                                    k, t_contact, trav, hcs)
         if best < minima[MIN_ROBOT_ROBOT]:
             minima[MIN_ROBOT_ROBOT] = best
         # --- clearances to the exact obstacle geometry, obstacle contacts ----------------

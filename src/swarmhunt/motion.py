@@ -195,15 +195,15 @@ def _cubic_roots(a, b, c, d):
 
 
 @njit(cache=True)
-def _phase_poly(x0, y0, th_end, t_turn, v_f, a_m, t, t_mid):
-    """Position as p0 + p1 τ + p2 τ² (τ = time after t) in the motion phase holding at t_mid.
+def _phase_poly(x0, y0, c, s, t_turn, v_f, a_m, t, t_mid):
+    """Position as p0 + p1 τ + p2 τ² (τ = time after t) in the motion phase holding at t_mid;
+    (c, s) are the cosine and sine of the heading after the turn.
 
     The phase (rest, accelerating, cruising) is read at the interval's midpoint t_mid, so a
     breakpoint rounded a hair off never extrapolates the wrong phase over the interval.
     """
     if t_mid < t_turn or v_f <= 0.0:
         return x0, y0, 0.0, 0.0, 0.0, 0.0
-    c, s = math.cos(th_end), math.sin(th_end)
     tau0 = max(t - t_turn, 0.0)
     d0 = travel(tau0, v_f, a_m)
     if t_mid - t_turn < v_f / a_m:  # accelerating: d = a/2 (tau0 + τ)²
@@ -217,28 +217,60 @@ def _phase_poly(x0, y0, th_end, t_turn, v_f, a_m, t, t_mid):
 
 
 @njit(cache=True)
-def _piece_min(xi, yi, ti_end, pi, xj, yj, tj_end, pj, a_m, t0, t1):
-    """Exact minimum squared distance of two robots over [t0, t1], one motion phase each."""
+def _piece_min(xi, yi, ci, si, pi, xj, yj, cj, sj, pj, a_m, t0, t1, cutoff):
+    """Minimum squared distance of two robots over [t0, t1] (one motion phase each): exact
+    whenever it can be below ``cutoff`` (L); otherwise the smaller end value, itself ≥ cutoff.
+
+    The relative position is A + Bτ + Cτ². A piece whose ends and largest relative speed
+    (|B| + 2|C|L) keep it above the cutoff is not solved; with C = 0 the minimum of the
+    quadratic is closed form; otherwise the quartic's derivative is solved (cubic).
+    """
     tm = 0.5 * (t0 + t1)
-    ax, ay, bx, by, cx, cy = _phase_poly(xi, yi, ti_end, pi[1], pi[2], a_m, t0, tm)
-    ex, ey, fx, fy, gx, gy = _phase_poly(xj, yj, tj_end, pj[1], pj[2], a_m, t0, tm)
+    L = t1 - t0
+    ax, ay, bx, by, cx, cy = _phase_poly(xi, yi, ci, si, pi[1], pi[2], a_m, t0, tm)
+    ex, ey, fx, fy, gx, gy = _phase_poly(xj, yj, cj, sj, pj[1], pj[2], a_m, t0, tm)
     A0, A1 = ax - ex, ay - ey
     B0, B1 = bx - fx, by - fy
     C0, C1 = cx - gx, cy - gy
-    return _quartic_min_on(A0 * A0 + A1 * A1, 2.0 * (A0 * B0 + A1 * B1),
-                           B0 * B0 + B1 * B1 + 2.0 * (A0 * C0 + A1 * C1),
-                           2.0 * (B0 * C0 + B1 * C1), C0 * C0 + C1 * C1, t1 - t0)
+    f0 = A0 * A0 + A1 * A1
+    e0, e1 = A0 + L * (B0 + L * C0), A1 + L * (B1 + L * C1)
+    fL = e0 * e0 + e1 * e1
+    ends = min(f0, fL)
+    if L <= 0.0:
+        return f0
+    speed = math.sqrt(B0 * B0 + B1 * B1) + 2.0 * L * math.sqrt(C0 * C0 + C1 * C1)
+    if 0.5 * (math.sqrt(f0) + math.sqrt(fL)) - 0.5 * speed * L >= cutoff:
+        return ends
+    c1 = 2.0 * (A0 * B0 + A1 * B1)
+    c2 = B0 * B0 + B1 * B1 + 2.0 * (A0 * C0 + A1 * C1)
+    if C0 == 0.0 and C1 == 0.0:          # both robots still or cruising: a quadratic
+        if c2 > 0.0:
+            tau = -c1 / (2.0 * c2)
+            if 0.0 < tau < L:
+                return min(ends, f0 + tau * (c1 + tau * c2))
+        return ends
+    return _quartic_min_on(f0, c1, c2, 2.0 * (B0 * C0 + B1 * C1), C0 * C0 + C1 * C1, L)
 
 
 @njit(cache=True)
-def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m):
+def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m, cutoff=math.inf):
     """Exact minimum distance (L) between two robots over one period, eqs (12)-(13).
 
     (x, y, θ) are the start poses and ``p`` the plans (turn, t_turn, v_f). Each robot's
     position is piecewise polynomial of degree ≤ 2 in time (rest, acceleration, cruise); on
     each common piece the squared distance is a quartic minimised exactly through the real
-    roots of its derivative.
+    roots of its derivative. With a ``cutoff`` the result is exact whenever it is below the
+    cutoff, and otherwise some distance the pair really has in the period (≥ cutoff).
     """
+    return min_distance_cs(xi, yi, math.cos(thi + pi[0]), math.sin(thi + pi[0]), pi,
+                           xj, yj, math.cos(thj + pj[0]), math.sin(thj + pj[0]), pj,
+                           gamma, a_m, cutoff)
+
+
+@njit(cache=True)
+def min_distance_cs(xi, yi, ci, si, pi, xj, yj, cj, sj, pj, gamma, a_m, cutoff):
+    """:func:`min_distance_in_period` with each robot's heading after its turn given as its
+    cosine and sine (computed once per robot and period by the engine)."""
     a0 = min(max(pi[1], 0.0), gamma)
     a1 = min(pi[1] + (pi[2] / a_m if pi[2] > 0 else 0.0), gamma)
     b0 = min(max(pj[1], 0.0), gamma)
@@ -247,12 +279,11 @@ def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m):
     s0, s3 = min(a0, b0), max(a1, b1)
     u, v = max(a0, b0), min(a1, b1)
     s1, s2 = min(u, v), max(u, v)
-    ti_end = thi + pi[0]
-    tj_end = thj + pj[0]
-    best = _piece_min(xi, yi, ti_end, pi, xj, yj, tj_end, pj, a_m, 0.0, s0)
+    best = _piece_min(xi, yi, ci, si, pi, xj, yj, cj, sj, pj, a_m, 0.0, s0, cutoff)
     lo = s0
     for hi in (s1, s2, s3, gamma):
         if hi > lo:
-            best = min(best, _piece_min(xi, yi, ti_end, pi, xj, yj, tj_end, pj, a_m, lo, hi))
+            best = min(best, _piece_min(xi, yi, ci, si, pi, xj, yj, cj, sj, pj, a_m, lo, hi,
+                                        cutoff))
             lo = hi
     return math.sqrt(max(best, 0.0))

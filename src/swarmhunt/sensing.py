@@ -77,9 +77,11 @@ GRID_MIN_OBJECTS = 256
 
 
 @njit(cache=True)
-def build_grid(pose, pts, cell_start, items, cell_of):
+def build_grid(pose, pts, cell_start, items, cell_of, cell_xy):
     """Bucket every object (robots, then boundary points) into a uniform grid by counting
-    sort. ``cell_start`` must hold at least 4·n + 17 entries and ``items``/``cell_of`` n.
+    sort. ``cell_start`` must hold at least 4·n + 17 entries, ``items``/``cell_of`` n and
+    ``cell_xy`` (n, 2): the objects' positions in cell order, so searches read memory in
+    sequence.
 
     Returns (x0, y0, h, nx, ny): grid origin, cell size (L) and shape. The cell size is about
     the mean spacing of the objects (so a cell holds one or two of them), enlarged if needed
@@ -112,17 +114,21 @@ def build_grid(pose, pts, cell_start, items, cell_of):
     fill = cell_start[:nc].copy()
     for i in range(n):          # ascending ids within each cell
         c = cell_of[i]
-        items[fill[c]] = i
-        fill[c] += 1
+        q = fill[c]
+        items[q] = i
+        if i < m:
+            cell_xy[q, 0], cell_xy[q, 1] = pose[i, 0], pose[i, 1]
+        else:
+            cell_xy[q, 0], cell_xy[q, 1] = pts[i - m, 0], pts[i - m, 1]
+        fill[c] = q + 1
     return x0, y0, h, nx, ny
 
 
 @njit(cache=True)
-def nearest_two_grid(j, pose, pts, s_r, grid, cell_start, items, nbr, nbr_dist):
+def nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr, nbr_dist):
     """:func:`nearest_two` through the grid: rings of cells around robot j are searched
     outward until no unsearched cell can hold an object nearer than the second found."""
     x0, y0, h, nx, ny = grid
-    m = pose.shape[0]
     xj, yj = pose[j, 0], pose[j, 1]
     cx = min(int((xj - x0) / h), nx - 1)
     cy = min(int((yj - y0) / h), ny - 1)
@@ -144,10 +150,7 @@ def nearest_two_grid(j, pose, pts, s_r, grid, cell_start, items, nbr, nbr_dist):
                         i = items[q]
                         if i == j:
                             continue
-                        if i < m:
-                            dx, dy = pose[i, 0] - xj, pose[i, 1] - yj
-                        else:
-                            dx, dy = pts[i - m, 0] - xj, pts[i - m, 1] - yj
+                        dx, dy = cell_xy[q, 0] - xj, cell_xy[q, 1] - yj
                         d = math.sqrt(dx * dx + dy * dy)
                         if d > s_r:
                             continue
@@ -157,8 +160,11 @@ def nearest_two_grid(j, pose, pts, s_r, grid, cell_start, items, nbr, nbr_dist):
                         elif d < d1 or (d == d1 and i < i1):
                             i1, d1 = i, d
                 gx += step
-        # every unsearched object is at least r·h from robot j (strict: ties to lower ids)
-        if d1 < r * h or r * h > s_r:
+        # every unsearched object lies outside the searched block of cells, at least this far
+        # from robot j (strict test: ties must go to the lower id, as in the brute force)
+        gap = min(min(xj - (x0 + (cx - r) * h), x0 + (cx + r + 1) * h - xj),
+                  min(yj - (y0 + (cy - r) * h), y0 + (cy + r + 1) * h - yj))
+        if d1 < gap or gap > s_r:
             break
         r += 1
     nbr[j, 0], nbr[j, 1] = i0, i1
