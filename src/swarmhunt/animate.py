@@ -94,6 +94,7 @@ def _figure(run, states: dict, dpi: int):
         FONT,
         ArenaView,
         _title,
+        arena_axes,
         arena_legend_handles,
         arena_limits,
         obstacle_points,
@@ -118,13 +119,7 @@ def _figure(run, states: dict, dpi: int):
         grow = size[1] / box - size[0]
         lo, hi = lo - [grow / 2, 0.0], hi + [grow / 2, 0.0]
     span = float(np.max(hi - lo))
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
-    ax.set_xlabel("x (L)", fontsize=FONT)
-    ax.set_ylabel("y (L)", fontsize=FONT)
-    ax.tick_params(labelsize=FONT - 1)
-    ax.grid(True, lw=0.3, color="0.9", zorder=0)
+    arena_axes(ax, lo, hi, adjustable="box")
     fig.suptitle(_title(run), fontsize=FONT, y=0.99)
     view = ArenaView(ax, run, size=0.035 * span, font=FONT - 2)
     counter = ax.text(0.015, 0.985, "", transform=ax.transAxes, ha="left", va="top",

@@ -215,13 +215,7 @@ def plot_trajectory(run, path: Optional[str | Path] = None, ax=None):
     ax.add_patch(Circle(centre, c_r, **HUNT_STYLE, zorder=1.8, gid="hunting-circle"))
     ax.add_patch(Circle(centre, p_r, **DOMAIN_STYLE, zorder=1.8, gid="prey-domain"))
 
-    ax.set_aspect("equal")
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
-    ax.set_xlabel("x (L)", fontsize=FONT)
-    ax.set_ylabel("y (L)", fontsize=FONT)
-    ax.tick_params(labelsize=FONT - 1)
-    ax.grid(True, lw=0.3, color="0.88", zorder=0)
+    arena_axes(ax, lo, hi)
     ax.set_title(_title(run), fontsize=FONT + 0.5)
 
     grey = "0.45"
@@ -249,6 +243,17 @@ def plot_trajectory(run, path: Optional[str | Path] = None, ax=None):
 
 # ---------------------------------------------------------------------------------------------
 # Shared pieces
+
+
+def arena_axes(ax, lo, hi, labelsize: float = FONT - 1, adjustable: str = "box") -> None:
+    """Equal-aspect arena axes over [lo, hi], labelled x and y in L, with a light grid."""
+    ax.set_aspect("equal", adjustable=adjustable)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_xlabel("x (L)", fontsize=FONT)
+    ax.set_ylabel("y (L)", fontsize=FONT)
+    ax.tick_params(labelsize=labelsize)
+    ax.grid(True, lw=0.3, color="0.9", zorder=0)
 
 
 def _save(fig, path) -> None:
@@ -802,13 +807,7 @@ def plot_ring_quality(run, path: Optional[str | Path] = None):
         r_txt = 1.17 * max(c_r, float(n[j, 0]))
         ax.text(*(centre + r_txt * np.array([np.cos(mid), np.sin(mid)])), f"{g:.0f}°",
                 ha="center", va="center", fontsize=FONT - 2.5, color="0.25", gid="gap-label")
-    ax.set_aspect("equal")
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
-    ax.set_xlabel("x (L)", fontsize=FONT)
-    ax.set_ylabel("y (L)", fontsize=FONT)
-    ax.tick_params(labelsize=FONT - 1.5)
-    ax.grid(True, lw=0.3, color="0.9", zorder=0)
+    arena_axes(ax, lo, hi, labelsize=FONT - 1.5)
     ax.set_title(f"(a) formation at period {k}", fontsize=FONT)
 
     bx = fig.add_subplot(gs[1])
