@@ -255,7 +255,10 @@ def check(
 
 
 from .cli_viz import register as _register_viz  # noqa: E402  (plot, animate, report)
+from .cli_generate import register as _register_generate  # noqa: E402  (generate)
+
 _register_viz(app)
+_register_generate(app)
 
 
 if __name__ == "__main__":  # pragma: no cover
