@@ -74,14 +74,17 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
                    periods: Optional[int] = None, stop_on_capture: bool = True,
                    record: bool = False, record_every: int = 1,
                    params: Optional[Sequence[dict]] = None, parallel: bool = True,
-                   progress: Optional[Callable[[int, int], None]] = None) -> BatchResult:
+                   progress: Optional[Callable[[int, int], None]] = None,
+                   max_contacts: int = 64) -> BatchResult:
     """Run one world per seed of ``scenario`` in one compiled call per chunk of periods.
 
     seeds: one per world (≥ 0). params: optional per-world parameter overrides (a list as
     long as seeds of dicts like ``{"attraction_gain": 1.0}``). record: keep the per-period
     arrays (memory: about 100 bytes × robots × periods per world), one row every
     ``record_every`` periods. parallel: use all cores (``numba.prange``); False for one.
-    progress: ``progress(periods_done, periods_total)``.
+    progress: ``progress(periods_done, periods_total)``. max_contacts: contact records kept
+    per world (the count goes on past it: ``contacts_truncated`` in the metrics; collision
+    counts are then a lower bound). Single runs keep 4,096.
     """
     seeds = [int(s) for s in seeds]
     if not seeds:
@@ -94,10 +97,16 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     base = _resolve(scenario, None, periods)
     scenarios = [base.with_changes(seed=s, **({"params": params[i]} if params else {}))
                  for i, s in enumerate(seeds)]
-    worlds = [make_world(sc, sc.seed) for sc in scenarios]
+    if int(max_contacts) < 1:
+        raise ValueError(f"max_contacts = {max_contacts}: must be a whole number ≥ 1")
+    worlds = [make_world(sc, sc.seed, int(max_contacts)) for sc in scenarios]
     total = base.max_periods
     W, m = len(worlds), len(base.robots)
-    st = {name: np.stack([getattr(w, name) for w in worlds]) for name in _STATE}
+    st = {}
+    for name in _STATE:        # one batch array per state field; worlds then view into it
+        st[name] = np.stack([getattr(w, name) for w in worlds])
+        for i, w in enumerate(worlds):
+            setattr(w, name, st[name][i])
     w0 = worlds[0]
     rows = total // record_every + 1
     rec = new_record(m, rows) if record else new_record(0, 0)
@@ -121,8 +130,6 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
         interrupted = True
     metrics, arrays, finished = [], [], []
     for i, (sc, w) in enumerate(zip(scenarios, worlds)):
-        for name in _STATE:          # point each world at its slice of the batch arrays
-            setattr(w, name, st[name][i])
         metrics.append(world_metrics(sc, w))
         done = int(w.clock[CLK_PERIOD])
         finished.append(done >= total or (stop_on_capture and w.clock[CLK_CAPTURE] >= 0))

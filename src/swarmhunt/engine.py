@@ -52,8 +52,9 @@ class World:
     counter, latch, disabled · prey (8,) float64: x, y, heading, speed, wandering heading θ_o,
     position at the previous period start, mode · rng (1,) uint64: SplitMix64 state ·
     clock (7,) int64: period counter n_c, first capture period (-1 none), following-barriers
-    entries, contacts, periods in each prey mode · minima (3,) float64: robot-robot distance, robot-obstacle clearance,
-    prey-obstacle clearance so far · contacts (C, 6) float64 records · P: parameter vector.
+    entries, contacts, periods in each prey mode · minima (3,) float64: robot-robot
+    distance, robot-obstacle clearance, prey-obstacle clearance so far · contacts (C, 6)
+    float64 records · P: parameter vector.
     Obstacles: ``geo`` (verts, part_start, part_closed, obs_part_start, motion), the sampled
     boundary points (pts_body, pts_obs, pts_kind; pts = their world positions now), obs_kind,
     and obs_near (each obstacle's point nearest the prey).
@@ -375,22 +376,48 @@ def step(world: World, k_stop: int, stop_on_capture: bool, rec: dict | None,
 _EMPTY_RECORD = new_record(0, 0)
 
 
-def _batch_body(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts, pts_body,
-                pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
-                disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab,
-                r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear,
-                r_prey_clear):
-    """Step W independent worlds (leading axis w of every state array) with the very same
-    :func:`run_world`; record arrays have a leading world axis too (length 1 when not
-    recording)."""
+@njit(cache=True)
+def _batch_world(w, pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts,
+                 pts_body, pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
+                 disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab,
+                 r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear,
+                 r_prey_clear):
+    """World w of a batch: the very same :func:`run_world` on the slices of that world (state
+    arrays have a leading world axis; record arrays too, of length 1 when not recording)."""
+    i = np.int64(w) * np.int64(record)    # the world's record row, 0 when off
+    run_world(pose[w], fb[w], prey[w], rng[w], clock[w], minima[w], contacts[w], P[w], geo,
+              obs_bound, pts[w], pts_body, pts_obs, pts_kind, obs_near[w], obs_kind,
+              k_stop, stop_on_capture, disable_on_contact, record, rec_every, r_pose[i],
+              r_prey[i], r_radial[i], r_fab[i], r_sigma[i], r_nbr[i], r_nbr_dist[i],
+              r_mode[i], r_plan[i], r_prey_mode[i], r_mind[i], r_clear[i], r_prey_clear[i])
+
+
+@njit(cache=True, parallel=True)
+def run_batch_parallel(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts,
+                 pts_body, pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
+                 disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab,
+                 r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear,
+                 r_prey_clear):
+    """Step every world of a batch, worlds spread over all cores (``numba.prange``)."""
     for w in prange(pose.shape[0]):
-        i = np.int64(w) * np.int64(record)    # the world's record row, 0 when off
-        run_world(pose[w], fb[w], prey[w], rng[w], clock[w], minima[w], contacts[w], P[w], geo,
-                  obs_bound, pts[w], pts_body, pts_obs, pts_kind, obs_near[w], obs_kind,
-                  k_stop, stop_on_capture, disable_on_contact, record, rec_every, r_pose[i],
-                  r_prey[i], r_radial[i], r_fab[i], r_sigma[i], r_nbr[i], r_nbr_dist[i],
-                  r_mode[i], r_plan[i], r_prey_mode[i], r_mind[i], r_clear[i], r_prey_clear[i])
+        _batch_world(w, pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts,
+                     pts_body, pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
+                     disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab,
+                     r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear,
+                     r_prey_clear)
 
 
-run_batch_serial = njit(cache=True)(_batch_body)
-run_batch_parallel = njit(cache=True, parallel=True)(_batch_body)
+@njit(cache=True)
+def run_batch_serial(pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts,
+                 pts_body, pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
+                 disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab,
+                 r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear,
+                 r_prey_clear):
+    """Step every world of a batch on one core. (Two functions, not one body compiled twice:
+    Numba's cache keys its entries by function, so the two would share one entry.)"""
+    for w in range(pose.shape[0]):
+        _batch_world(w, pose, fb, prey, rng, clock, minima, contacts, P, geo, obs_bound, pts,
+                     pts_body, pts_obs, pts_kind, obs_near, obs_kind, k_stop, stop_on_capture,
+                     disable_on_contact, record, rec_every, r_pose, r_prey, r_radial, r_fab,
+                     r_sigma, r_nbr, r_nbr_dist, r_mode, r_plan, r_prey_mode, r_mind, r_clear,
+                     r_prey_clear)

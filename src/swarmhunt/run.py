@@ -26,11 +26,11 @@ def seed_state(seed: int) -> int:
     return int(np.random.SeedSequence(int(seed)).generate_state(1, dtype=np.uint64)[0])
 
 
-def make_world(scenario: Scenario, seed: int) -> World:
+def make_world(scenario: Scenario, seed: int, max_contacts: int = 4096) -> World:
     pose = np.array([[r.x, r.y, h] for r, h in zip(scenario.robots, scenario.robot_headings())])
     return World(pose, (scenario.prey.x, scenario.prey.y), scenario.prey.heading,
                  scenario.model_params, scenario.control_period, seed_state(seed),
-                 scenario.obstacle_set())
+                 scenario.obstacle_set(), max_contacts=max_contacts)
 
 
 def _resolve(scenario, seed=None, periods=None) -> Scenario:
