@@ -85,16 +85,20 @@ def _sampled_min(a, pa, b, pb, gamma, n=20001):
     return min(d)
 
 
+def _random_robot(rng, gamma):
+    """A random start pose near the origin and a random period plan from it."""
+    pose = np.array([*rng.uniform(-1, 1, 2), rng.uniform(-math.pi, math.pi)])
+    plan = np.array(plan_period(pose[2], rng.uniform(-math.pi, math.pi), rng.uniform(0, 2),
+                                gamma, W_M, W_AM, V_M, A_M))
+    return pose, plan
+
+
 def test_exact_min_distance_matches_dense_sampling_on_random_periods():
     rng = np.random.default_rng(7)
     gamma = 0.45
     for _ in range(60):
-        a = np.array([*rng.uniform(-1, 1, 2), rng.uniform(-math.pi, math.pi)])
-        b = np.array([*rng.uniform(-1, 1, 2), rng.uniform(-math.pi, math.pi)])
-        pa = np.array(plan_period(a[2], rng.uniform(-math.pi, math.pi), rng.uniform(0, 2),
-                                  gamma, W_M, W_AM, V_M, A_M))
-        pb = np.array(plan_period(b[2], rng.uniform(-math.pi, math.pi), rng.uniform(0, 2),
-                                  gamma, W_M, W_AM, V_M, A_M))
+        a, pa = _random_robot(rng, gamma)
+        b, pb = _random_robot(rng, gamma)
         exact = min_distance_in_period(*a, pa, *b, pb, gamma, A_M)
         sampled = _sampled_min(a, pa, b, pb, gamma)
         assert exact <= sampled + 1e-12            # never above any sampled distance
@@ -115,12 +119,8 @@ def test_cutoff_keeps_the_minimum_exact_below_it():
     rng = np.random.default_rng(8)
     gamma = 0.6
     for _ in range(300):
-        a = np.array([*rng.uniform(-1, 1, 2), rng.uniform(-math.pi, math.pi)])
-        b = np.array([*rng.uniform(-1, 1, 2), rng.uniform(-math.pi, math.pi)])
-        pa = np.array(plan_period(a[2], rng.uniform(-3, 3), rng.uniform(0, 2), gamma,
-                                  W_M, W_AM, V_M, A_M))
-        pb = np.array(plan_period(b[2], rng.uniform(-3, 3), rng.uniform(0, 2), gamma,
-                                  W_M, W_AM, V_M, A_M))
+        a, pa = _random_robot(rng, gamma)
+        b, pb = _random_robot(rng, gamma)
         exact = min_distance_in_period(*a, pa, *b, pb, gamma, A_M)
         cutoff = rng.uniform(0, 2)
         got = min_distance_in_period(*a, pa, *b, pb, gamma, A_M, cutoff)
