@@ -9,7 +9,6 @@ a lone ``simulate`` of it, bit for bit.
 from __future__ import annotations
 
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Callable, Optional, Sequence
 
 import numpy as np
