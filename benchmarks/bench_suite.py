@@ -11,7 +11,9 @@ Cases: ``compile`` (first call into an empty Numba cache, then with it warm, and
 ``swarmhunt run``), ``sim1`` and ``sim2`` (one world; ``sim1`` also runs the NumPy-only
 per-robot baseline of ``benchmarks/baseline.py`` in the same process and prints the ratio),
 ``batch-sim1`` (10,000 worlds of paper-sim1), ``batch-sim2`` (1,000 of paper-sim2), each with
-both cores and with one, and ``n1k``, ``n10k``, ``n100k``, ``n1m`` (one generated world of
+both cores (the prange kernel), with one (``parallel=False``, the serial kernel) and with the
+prange kernel on one thread (``numba.set_num_threads(1)``; it has run faster than the serial
+kernel), and ``n1k``, ``n10k``, ``n100k``, ``n1m`` (one generated world of
 that many robots, ``swarmhunt.generate``). ``--cases`` takes a comma-separated list of names or
 prefixes (``batch`` selects all batch cases).
 
@@ -78,11 +80,17 @@ CASES = {
     "batch-sim1-1core": ("batch", "paper-sim1, 10,000 worlds, 1 core",
                          dict(scenario="paper-sim1", worlds=10_000, parallel=False,
                               periods=(300, 60))),
+    "batch-sim1-1thread": ("batch", "paper-sim1, 10,000 worlds, prange 1 thr",
+                           dict(scenario="paper-sim1", worlds=10_000, parallel=True, threads=1,
+                                periods=(300, 60))),
     "batch-sim2": ("batch", "paper-sim2, 1,000 worlds, 2 cores",
                    dict(scenario="paper-sim2", worlds=1_000, parallel=True, periods=(300, 60))),
     "batch-sim2-1core": ("batch", "paper-sim2, 1,000 worlds, 1 core",
                          dict(scenario="paper-sim2", worlds=1_000, parallel=False,
                               periods=(300, 60))),
+    "batch-sim2-1thread": ("batch", "paper-sim2, 1,000 worlds, prange 1 thr",
+                           dict(scenario="paper-sim2", worlds=1_000, parallel=True, threads=1,
+                                periods=(300, 60))),
     "n1k": ("large", "generated, 1,000 robots", dict(robots=1_000, periods=(50, 10))),
     "n10k": ("large", "generated, 10,000 robots", dict(robots=10_000, periods=(20, 5))),
     "n100k": ("large", "generated, 100,000 robots", dict(robots=100_000, periods=(10, 3))),
@@ -91,7 +99,10 @@ CASES = {
 TARGETS = {
     "sim1": ("periods/s", 50_000, "≥ 50,000 periods/s"),
     "batch-sim1-1core": ("robot-periods/s", 2_000_000, "≥ 2,000,000 robot-periods/s, 1 core"),
+    "batch-sim1-1thread": ("robot-periods/s", 2_000_000,
+                           "≥ 2,000,000 robot-periods/s, 1 core"),
     "batch-sim2-1core": ("robot-periods/s", 500_000, "≥ 500,000 robot-periods/s"),
+    "batch-sim2-1thread": ("robot-periods/s", 500_000, "≥ 500,000 robot-periods/s"),
     "n100k": ("robot-periods/s", 1_000_000, "≥ 1,000,000 robot-periods/s"),
 }
 
@@ -219,6 +230,10 @@ def child_batch(args, spec):
 
     if not hasattr(swarmhunt, "simulate_batch"):
         return dict(unavailable="n/a (simulate_batch not available)")
+    if spec.get("threads"):              # the prange kernel on fewer threads
+        import numba
+
+        numba.set_num_threads(spec["threads"])
     sc = swarmhunt.load_scenario(spec["scenario"])
     W, par = spec["worlds"], spec["parallel"]
     p_long = spec["periods"][1 if args.quick else 0]
@@ -401,7 +416,7 @@ def _estimate(name, spec, done, quick):
         alpha = min(2.0, max(1.0, alpha))
     scale = n / n1
     per = r1["per_period_s"] * scale ** alpha
-    fixed = (r1.get("generate_s", 0) + 5 * r1["setup_s"] + 4.0) * scale + 5.0
+    fixed = (r1.get("generate_s", 0) + 5 * r1["setup_s"]) * scale + 10.0   # + start, load
     p = spec["periods"][1 if quick else 0]
     return fixed + (p + 3) * per, (fixed, per, p)
 
@@ -546,11 +561,12 @@ def print_table(results):
         v = r["periods_per_s"] if col == "periods/s" else r["robot_periods_per_s"]
         lines.append(f"  {name}: {_fmt_rate(v)} {col} — target {text}: "
                      f"{'met' if v >= goal else 'not met'}")
-    a, b = results.get("batch-sim1"), results.get("batch-sim1-1core")
-    if a and b and "robot_periods_per_s" in a and "robot_periods_per_s" in b:
-        s = a["robot_periods_per_s"] / b["robot_periods_per_s"]
-        lines.append(f"  batch-sim1: 2 cores / 1 core = {s:.2f}x — target ≥ 1.6x: "
-                     f"{'met' if s >= 1.6 else 'not met'}")
+    for one in ("batch-sim1-1core", "batch-sim1-1thread"):
+        a, b = results.get("batch-sim1"), results.get(one)
+        if a and b and "robot_periods_per_s" in a and "robot_periods_per_s" in b:
+            s = a["robot_periods_per_s"] / b["robot_periods_per_s"]
+            lines.append(f"  batch-sim1: 2 cores / {one[11:]} = {s:.2f}x — target ≥ 1.6x: "
+                         f"{'met' if s >= 1.6 else 'not met'}")
     k, mm = results.get("n1k"), results.get("n1m")
     if k and mm and "per_period_s" in k and "per_period_s" in mm:
         s = (mm["per_period_s"] / mm["robots"]) / (k["per_period_s"] / k["robots"])
