@@ -92,8 +92,9 @@ def phi(sigma):
     φ = 0.75 + (σ - 0.5)² for 0 ≤ σ ≤ 1 and -0.75 - (σ + 0.5)² for σ < 0.
     sigma: σ = cos(γ), dimensionless, any finite number (array or scalar).
     """
-    s = np.clip(_array("sigma", sigma), -1.0, 1.0)
-    out = np.where(s >= 0.0, 0.75 + (s - 0.5) ** 2, -0.75 - (s + 0.5) ** 2)
+    from .forces import phi as phi_scalar   # the engine's own eq (4), one definition
+
+    out = np.vectorize(phi_scalar, otypes=[float])(_array("sigma", sigma))
     return float(out) if out.ndim == 0 else out
 
 
