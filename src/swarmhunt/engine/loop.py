@@ -212,9 +212,9 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
             if d0 < best:
                 best = d0
             if d0 - si - trav[j] < max(best, 2.0 * radius):
-                d = min_distance_cs(pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i],
-                                    pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1], plan[j],
-                                    gamma, a_m, max(best, 2.0 * radius))
+                d = min_distance_cs(pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i, 1],
+                                    plan[i, 2], pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1],
+                                    plan[j, 1], plan[j, 2], gamma, a_m, max(best, 2.0 * radius))
                 if d < best:
                     best = d
                 if d < 2.0 * radius and not (fb[i, FB_DISABLED] and fb[j, FB_DISABLED]):
@@ -298,8 +298,8 @@ def _perceive(j, k, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, P, F, frng, held
                 d[c] = math.sqrt((ox - xj) ** 2 + (oy - yj) ** 2)
             xy[2 * c], xy[2 * c + 1] = ox, oy
     ia, ib = nbr[j, 0], nbr[j, 1]
-    t = svf_terms_at(j, pose, ia, object_kind(ia, m, pts_kind), xy[0], xy[1], d[0],
-                     ib, object_kind(ib, m, pts_kind), xy[2], xy[3], d[1], ex, ey, k, P)
+    t = svf_terms_at(j, xj, yj, pose[j, 2], ia, object_kind(ia, m, pts_kind), xy[0], xy[1],
+                     d[0], ib, object_kind(ib, m, pts_kind), xy[2], xy[3], d[1], ex, ey, k, P)
     for c in range(N_TERMS):
         pterms[j, c] = t[c]
         held[j, H_TERMS + c] = t[c]

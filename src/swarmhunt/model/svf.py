@@ -43,13 +43,13 @@ def neighbour_force(kind, dist, P):
 
 
 @njit(cache=True)
-def _away(j, i, dist, pose, ox, oy, zmin, xx, xy):
-    """unit(p_ij) = unit(h_j - object i at (ox, oy)). For an object closer than the clamp the
-    direction is undefined: take +x̂' for the lower id and -x̂' for the higher, so that twins
-    separate."""
+def _away(j, i, dist, xj, yj, ox, oy, zmin, xx, xy):
+    """unit(p_ij) = unit(h_j - object i at (ox, oy)), robot j at (xj, yj). For an object
+    closer than the clamp the direction is undefined: take +x̂' for the lower id and -x̂' for
+    the higher, so that twins separate."""
     if dist < zmin:
         return (xx, xy) if j < i else (-xx, -xy)
-    return (pose[j, 0] - ox) / dist, (pose[j, 1] - oy) / dist
+    return (xj - ox) / dist, (yj - oy) / dist
 
 
 @njit(cache=True)
@@ -60,17 +60,17 @@ def svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, n_c, P):
     ia, ib = nbr[j, 0], nbr[j, 1]
     ax, ay = object_position(ia, pose, pts) if ia >= 0 else (0.0, 0.0)
     bx, by = object_position(ib, pose, pts) if ib >= 0 else (0.0, 0.0)
-    return svf_terms_at(j, pose, ia, object_kind(ia, m, pts_kind), ax, ay, nbr_dist[j, 0],
-                        ib, object_kind(ib, m, pts_kind), bx, by, nbr_dist[j, 1], tx, ty,
-                        n_c, P)
+    return svf_terms_at(j, pose[j, 0], pose[j, 1], pose[j, 2], ia, object_kind(ia, m, pts_kind),
+                        ax, ay, nbr_dist[j, 0], ib, object_kind(ib, m, pts_kind), bx, by,
+                        nbr_dist[j, 1], tx, ty, n_c, P)
 
 
 @njit(cache=True)
-def svf_terms_at(j, pose, ia, ka, ax, ay, da, ib, kb, bx, by, db, tx, ty, n_c, P):
-    """Eqs (2), (3), (4), (9) for robot j, given where it perceives the target (tx, ty) and its
-    two nearest objects: ids ia, ib (-1 none; the ids only break the tie of coincident
-    objects), kinds k', positions and distances (L). Faults (sensor noise) pass perceived
-    positions here; :func:`svf_terms` passes the true ones.
+def svf_terms_at(j, xj, yj, thj, ia, ka, ax, ay, da, ib, kb, bx, by, db, tx, ty, n_c, P):
+    """Eqs (2), (3), (4), (9) for robot j at pose (xj, yj, θj) (L, L, rad), given where it
+    perceives the target (tx, ty) and its two nearest objects: ids ia, ib (-1 none; the ids
+    only break the tie of coincident objects), kinds k', positions and distances (L). Faults
+    (sensor noise) pass perceived positions here; :func:`svf_terms` passes the true ones.
 
     Returns (ŷ'x, ŷ'y, ‖p_j1‖, f_t, f_ab, σ_a, σ_b, unit(p_aj)x, unit(p_aj)y, ‖p_ab‖) with
     σ = cos(γ_{f x'}) = unit(p_·j)·x̂' (eq 9's deflection cosine). A robot on the target takes
@@ -78,10 +78,10 @@ def svf_terms_at(j, pose, ia, ka, ax, ay, da, ib, kb, bx, by, db, tx, ty, n_c, P
     """
     zmin = P[P_DISTANCE_CLAMP]
     ztol = P[P_PHI_ZERO_TOLERANCE]
-    px, py = tx - pose[j, 0], ty - pose[j, 1]
+    px, py = tx - xj, ty - yj
     d1 = math.sqrt(px * px + py * py)
     if d1 < zmin:
-        yx, yy = math.cos(pose[j, 2]), math.sin(pose[j, 2])
+        yx, yy = math.cos(thj), math.sin(thj)
     else:
         yx, yy = px / d1, py / d1
     xx, xy = yy, -yx
@@ -93,11 +93,11 @@ def svf_terms_at(j, pose, ia, ka, ax, ay, da, ib, kb, bx, by, db, tx, ty, n_c, P
     nax, nay = 0.0, 0.0
     dab = math.inf
     if ia >= 0:
-        nax, nay = _away(j, ia, da, pose, ax, ay, zmin, xx, xy)
+        nax, nay = _away(j, ia, da, xj, yj, ax, ay, zmin, xx, xy)
         sig_a = nax * xx + nay * xy
         f_ab += neighbour_force(ka, da, P) * phi(sig_a, ztol)
     if ib >= 0:
-        nbx, nby = _away(j, ib, db, pose, bx, by, zmin, xx, xy)
+        nbx, nby = _away(j, ib, db, xj, yj, bx, by, zmin, xx, xy)
         sig_b = nbx * xx + nby * xy
         f_ab += neighbour_force(kb, db, P) * phi(sig_b, ztol)
         dab = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
