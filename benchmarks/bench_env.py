@@ -98,18 +98,20 @@ def bench_batch(scenario, worlds, action, value, steps, repeats):
 def bench_engine(scenario, worlds, steps, repeats):
     """The engine alone on the same worlds (SVF, no env): ``run_batch_serial`` for ``steps``
     periods in one call, the reference for the env's own overhead."""
-    from swarmhunt.engine.loop import _EMPTY_RECORD, control, run_batch_serial
+    from swarmhunt.engine.loop import _EMPTY_RECORD, control, run_batch_serial, switches
     from swarmhunt.env import BatchHuntEnv
 
     env = BatchHuntEnv(scenario, num_envs=worlds, action="residual")
     env.reset(seed=0)
     w = env.worlds
     k = {"k": 1}
-    run_batch_serial(w.state, w.geometry, w.config, _EMPTY_RECORD, control(1, False))
+    sw = switches(w.config.sid, len(w.geometry.obs_kind), False)
+    run_batch_serial(w.state, w.geometry, w.config, _EMPTY_RECORD, control(1, False), *sw)
 
     def run(n):
         k["k"] += n
-        run_batch_serial(w.state, w.geometry, w.config, _EMPTY_RECORD, control(k["k"], False))
+        run_batch_serial(w.state, w.geometry, w.config, _EMPTY_RECORD, control(k["k"], False),
+                         *sw)
 
     return _rate(run, steps, repeats) * worlds, env.num_agents
 

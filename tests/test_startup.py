@@ -63,6 +63,27 @@ def test_cold_cache_says_it_compiles_then_runs(tmp_path, monkeypatch):
     assert res.exit_code == 0 and "compiling" not in res.output, res.output
 
 
+def test_cold_means_no_kernel_for_this_runs_switches(tmp_path, monkeypatch):
+    """A cache holding only another strategy's kernel (pursuit, id 1) is cold for an SVF run
+    (id 0): the run says it compiles; one holding the SVF kernel without obstacles or faults is
+    warm for paper-sim1."""
+    from swarmhunt.engine import loop
+
+    cache_file = loop.run_batch_serial._cache._cache_file
+    sig = "(WorldState(...), Control(...), {}, none, none)"
+    monkeypatch.setattr(cache_file, "_load_index",
+                        lambda: {(sig.format("Literal[int](1)"), (), ""): "x"})
+    res = runner.invoke(app, ["run", "paper-sim1", "--periods", "2", "--no-plots",
+                              "--out", str(tmp_path / "r")])
+    assert res.exit_code == 0, res.output
+    assert "compiling the simulation kernels" in res.output
+    monkeypatch.setattr(cache_file, "_load_index",
+                        lambda: {(sig.format("Literal[int](0)"), (), ""): "x"})
+    res = runner.invoke(app, ["run", "paper-sim1", "--periods", "2", "--no-plots",
+                              "--out", str(tmp_path / "r2")])
+    assert res.exit_code == 0 and "compiling" not in res.output, res.output
+
+
 def test_batch_progress_option(capsys):
     from swarmhunt.engine.batch import _progress_bar, simulate_batch
 

@@ -68,20 +68,30 @@ def _failed_conditions(scenario):
 def _compile_if_cold(sc) -> None:
     """On a cold kernel cache (a first run, or the sources changed since the last), say so in
     one line and compile under a spinner by running the scenario for one period; the real run
-    then starts at once. Cold means: Numba has no cache index file for ``run_batch_serial``,
-    the one kernel a single run calls (a file-existence check; nothing is loaded). The estimate
-    is the last cold compile's measured time on this machine (30 s before the first)."""
+    then starts at once. Cold means: Numba's cache index of ``run_batch_serial`` (the one
+    kernel a single run calls) has no entry for this run's compile-time switches (its strategy,
+    obstacles or not, faults or not: ``engine.loop.switches``); the index is a small file, no
+    kernel is loaded. The estimate is the last cold compile's measured time on this machine
+    (30 s before the first)."""
     import time
 
     from ..engine import loop
-    from ..engine.run import simulate
+    from ..engine.run import make_world, simulate
 
     try:
-        index = Path(loop.run_batch_serial._cache._cache_file._index_path)
+        cache_file = loop.run_batch_serial._cache._cache_file
+        index = Path(cache_file._index_path)
     except AttributeError:           # caching off (NUMBA_DISABLE_JIT, a numba without it)
         return
-    if index.is_file():
-        return
+    w = make_world(sc, sc.seed)
+    kind, obstacles, faults = loop.switches(w.config.sid, w.obstacles.count, w.has_faults)
+    want = ", ".join([f"Literal[int]({kind})"] + ["none" if v is None else "bool"
+                                                   for v in (obstacles, faults)]) + ")"
+    try:
+        if any(str(key[0]).endswith(want) for key in cache_file._load_index()):
+            return
+    except Exception:                # an unreadable index: Numba recompiles, so say so
+        pass
     note = index.parent / "swarmhunt-compile-seconds"
     try:
         guess = float(note.read_text())

@@ -15,6 +15,7 @@ import numpy as np
 
 from .loop import (
     CLK_CAPTURE, CLK_CONTACTS, CLK_PERIOD, control, run_batch_parallel, run_batch_serial, step,
+    switches,
 )
 from .state import STATE_RECORDS, Config, WorldState, new_records, stack
 from .metrics import RECORDED_METRICS
@@ -192,6 +193,7 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     any_faults = any(w.has_faults for w in worlds)
     rec = new_records(m, rows, W, any_faults) if record else new_records(0, 0)
     kernel = run_batch_parallel if parallel else run_batch_serial
+    sw = switches(cfg.sid, worlds[0].obstacles.count, any_faults)
     disable = base.on_collision == "disable"
     k, interrupted = 0, False
     progress, close_bar = _progress_bar(progress, f"{base.name}: {W} worlds", total)
@@ -199,7 +201,8 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
         while k < total:
             k = min(k + BATCH_CHUNK, total)
             kernel(st, worlds[0].geometry, cfg, rec,
-                   control(k, stop_on_capture, disable, record, record_every, any_faults))
+                   control(k, stop_on_capture, disable, record, record_every, any_faults),
+                   *sw)
             if progress:
                 progress(k, total)
             if stop_on_capture and np.all(st.clock[:, CLK_CAPTURE] >= 0):

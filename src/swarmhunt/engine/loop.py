@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import literally, njit, prange
 
 from ..model.barriers import (
     BARRIER_NONE, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, MODE_VANISHED, N_FB,
@@ -47,7 +47,7 @@ from ..world.faults import (
 
 from ..strategies import param_row
 from ..strategies.base import N_MEMORY, Sensed
-from ..strategies.dispatch import SVF, decide
+from ..strategies.dispatch import MIXED, SVF, decide_as
 from .state import (  # noqa: F401  (the layout constants are imported from here by run.py)
     C_CLEARANCE, C_OTHER, C_OTHER_KIND, C_PERIOD, C_ROBOT, C_TIME, CLK_CAPTURE,
     CLK_CONTACTS, CLK_FB_ENTRIES, CLK_PERIOD, CLK_WANDER, CONTACT_OBSTACLE, CONTACT_ROBOT,
@@ -220,7 +220,7 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
                 if d < 2.0 * radius and not (fb[i, FB_DISABLED] and fb[j, FB_DISABLED]):
                     tc = pair_contact_time(pose[i], pose[j], plan[i], plan[j], 2.0 * radius,
                                            gamma, kin)
-                    _add_contact(contacts, clock, k, tc, i, CONTACT_ROBOT, j, d - 2.0 * radius)
+                    _add_contact(contacts, clock, k, tc, i, np.int64(CONTACT_ROBOT), j, d - 2.0 * radius)
                     for r in (i, j):
                         if t_contact[r] < 0.0 or tc < t_contact[r]:
                             t_contact[r] = tc
@@ -337,10 +337,16 @@ def _actuate(plan_j, F, frng, gamma, w_m, w_am, frow):
         plan_j[0], plan_j[1], plan_j[2] = turn, t_n, plan_j[2] * fd
 
 
-@njit(cache=True)
-def run_world(w, st, g, cfg, rec, ctl):
+@njit(cache=True, error_model="numpy")
+def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
     """Step world ``w`` of the bundles from its current period until ``ctl.k_stop`` or
     capture (Fig 4); every strategy takes the same path and differs in ``decide`` only.
+
+    Three compile-time switches (see :func:`switches`) let Numba compile only what a run
+    needs: ``kind``, a literal int, the strategy id of every world (its ``decide`` alone is
+    compiled) or ``MIXED`` (each world's ``cfg.sid`` picks, every strategy compiled);
+    ``obstacles`` and ``faults``, None when no world has any (their code is pruned) or True.
+    The results do not depend on the switches, only the compiled code does.
 
     Records state k and period k in row k // rec_every of the world's records when
     ``ctl.record`` and k is a multiple of ``rec_every``, and applies the termination test
@@ -351,7 +357,6 @@ def run_world(w, st, g, cfg, rec, ctl):
     minima, contacts, pts, obs_near = st.minima[w], st.contacts[w], st.pts[w], st.obs_near[w]
     mem, act, frng, held = st.mem[w], st.act[w], st.frng[w], st.held[w]
     P, S, sid, F = cfg.P[w], cfg.S[w], cfg.sid[w], cfg.F[w]
-    faults = ctl.faults
     geo = (g.verts, g.part_start, g.part_closed, g.obs_part_start, g.motion)
     obs_bound, pts_kind, obs_kind = g.obs_bound, g.pts_kind, g.obs_kind
     ri = np.int64(w) * np.int64(ctl.record)   # this world's records (a dummy row when off)
@@ -376,7 +381,9 @@ def run_world(w, st, g, cfg, rec, ctl):
     cand = np.empty(4096 if use_grid else 0, dtype=np.int64)
     tgt = np.empty((m, 2))               # each robot's target position as it perceives it
     vh = np.empty((m, 2))                # and its velocity v_h (eq 14)
-    nf = m if faults else 0              # perceived copies, used only with faults
+    nf = 0                               # perceived copies, used only with faults
+    if faults is not None:
+        nf = m
     pterms, pnd = np.empty((nf, N_TERMS)), np.empty((nf, 2))
     pnbr, frows = np.empty((nf, 2), dtype=np.int64), np.zeros((nf, 7))
     gone = np.zeros(m, dtype=np.int64)   # robots lost by a vanish fault
@@ -391,15 +398,19 @@ def run_world(w, st, g, cfg, rec, ctl):
         k = clock[CLK_PERIOD]
         row = k // rec_every if ctl.record and k % rec_every == 0 else -1
         t0 = k * gamma                       # exact time of this period's start
-        if faults:
+        if faults is not None:
             any_gone = _lose_robots(k, fb, cfg.loss_at[w], cfg.loss_mode[w], gone)
-        if n_obs > 0:
+        if obstacles is not None and n_obs > 0:
             _obstacles_at(t0, pts, g.pts_body, g.pts_obs, geo, prey, obs_near)
         tx, ty = prey[PREY_X], prey[PREY_Y]
         done = True
         n_active = 0                         # robots taking part in the termination test
-        grid = sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of,
-                         cell_xy, nbr, nbr_dist, gone, any_gone)
+        if faults is not None:
+            grid = sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of,
+                             cell_xy, nbr, nbr_dist, gone, any_gone)
+        else:                                # (no robot can be gone: the sensing without)
+            grid = sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of,
+                             cell_xy, nbr, nbr_dist, None, False)
         for j in range(m):
             t = svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, k, P)
             for c in range(N_TERMS):
@@ -432,10 +443,11 @@ def run_world(w, st, g, cfg, rec, ctl):
         if k >= k_stop or (ctl.stop_on_capture and clock[CLK_CAPTURE] >= 0):
             return k
         # --- decide ---------------------------------------------------------------------
-        if any_gone:                         # the prey senses only the robots still there
-            mode = prey_decide(prey, pose[gone == 0], obs_near, obs_kind, P, rng)
-        else:
-            mode = prey_decide(prey, pose, obs_near, obs_kind, P, rng)
+        seen = pose                          # the robots the prey senses: those still there
+        if faults is not None:
+            if any_gone:
+                seen = pose[gone == 0]
+        mode = prey_decide(prey, seen, obs_near, obs_kind, P, rng)
         clock[CLK_WANDER + mode] += 1
         vhx, vhy = 0.0, 0.0
         if P[P_PERCEIVE_PREY_VELOCITY] != 0.0:
@@ -444,10 +456,12 @@ def run_world(w, st, g, cfg, rec, ctl):
         for j in range(m):
             tgt[j, 0], tgt[j, 1] = tx, ty
             vh[j, 0], vh[j, 1] = vhx, vhy
-        if faults:                           # what each robot perceives (world.faults)
-            pterms[:] = terms                # (inert robots keep the true rows)
-            pnd[:] = nbr_dist
-            pnbr[:] = nbr
+        if faults is not None:               # what each robot perceives (world.faults)
+            for j in range(m):               # (inert robots keep the true rows)
+                for c in range(N_TERMS):
+                    pterms[j, c] = terms[j, c]
+                for c in range(2):
+                    pnd[j, c], pnbr[j, c] = nbr_dist[j, c], nbr[j, c]
             for j in range(m):
                 if fb[j, FB_DISABLED] == 0:
                     if not _perceive(j, k, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, P, F,
@@ -469,12 +483,12 @@ def run_world(w, st, g, cfg, rec, ctl):
                                                sensed.nbr_dist, g.pts_obs, vh[j, 0], vh[j, 1],
                                                P)
             else:              # SVF ~30% (measured, docs/architecture.md)
-                vx, vy, entered = decide(sid, j, sensed, S, mem)
+                vx, vy, entered = decide_as(kind, sid, j, sensed, S, mem)
             clock[CLK_FB_ENTRIES] += entered
             p = plan_period(pose[j, 2], math.atan2(vy, vx), math.sqrt(vx * vx + vy * vy),
                             gamma, w_m, w_am, P[P_ROBOT_MAX_SPEED], a_m, P[P_ZERO_SPEED])
             plan[j, 0], plan[j, 1], plan[j, 2] = p
-            if faults:
+            if faults is not None:
                 _actuate(plan[j], F, frng, gamma, w_m, w_am, frows[j])
         # --- exact minimum robot-robot distance over the period, robot contacts ------------
         best = _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
@@ -483,7 +497,7 @@ def run_world(w, st, g, cfg, rec, ctl):
         if best < minima[MIN_ROBOT_ROBOT]:
             minima[MIN_ROBOT_ROBOT] = best
         # --- clearances to the exact obstacle geometry, obstacle contacts ----------------
-        if n_obs > 0:
+        if obstacles is not None and n_obs > 0:
             for j in range(m):
                 if any_gone and gone[j] != 0:
                     continue
@@ -495,7 +509,7 @@ def run_world(w, st, g, cfg, rec, ctl):
                 if cl < minima[MIN_ROBOT_OBSTACLE]:
                     minima[MIN_ROBOT_OBSTACLE] = cl
                 if tc >= 0.0 and fb[j, FB_DISABLED] == 0:
-                    _add_contact(contacts, clock, k, tc, j, CONTACT_OBSTACLE, o_hit, cl)
+                    _add_contact(contacts, clock, k, tc, j, np.int64(CONTACT_OBSTACLE), o_hit, cl)
                     if t_contact[j] < 0.0 or tc < t_contact[j]:
                         t_contact[j] = tc
             for i in range(N_SAMPLES + 1):
@@ -507,7 +521,8 @@ def run_world(w, st, g, cfg, rec, ctl):
             if pc < minima[MIN_PREY_OBSTACLE]:
                 minima[MIN_PREY_OBSTACLE] = pc
             if pc < 0.0:
-                _add_contact(contacts, clock, k, -1.0, -1, CONTACT_OBSTACLE, -1, pc)
+                _add_contact(contacts, clock, k, -1.0, np.int64(-1), np.int64(CONTACT_OBSTACLE),
+                             np.int64(-1), pc)
         if ctl.disable_on_contact:
             for j in range(m):
                 if t_contact[j] >= 0.0 and fb[j, FB_DISABLED] == 0:
@@ -521,7 +536,7 @@ def run_world(w, st, g, cfg, rec, ctl):
                 rec.control_mode[ri, row, j] = fb[j, FB_MODE]
                 for c in range(4):
                     rec.plan[ri, row, j, c] = plan[j, c]
-                if faults:
+                if faults is not None:
                     for c in range(7):
                         rec.fault_applied[ri, row, j, c] = frows[j, c] if fb[j, FB_DISABLED] \
                             == 0 else math.nan
@@ -535,18 +550,19 @@ def run_world(w, st, g, cfg, rec, ctl):
 
 
 @njit(cache=True, parallel=True)
-def run_batch_parallel(st, g, cfg, rec, ctl):
-    """Step every world of the bundles, worlds spread over all cores (``numba.prange``)."""
+def run_batch_parallel(st, g, cfg, rec, ctl, kind, obstacles, faults):
+    """Step every world of the bundles, worlds spread over all cores (``numba.prange``);
+    ``kind``, ``obstacles``, ``faults``: see :func:`run_world` and :func:`switches`."""
     for w in prange(st.pose.shape[0]):
-        run_world(w, st, g, cfg, rec, ctl)
+        run_world(w, st, g, cfg, rec, ctl, literally(kind), obstacles, faults)
 
 
-@njit(cache=True)
-def run_batch_serial(st, g, cfg, rec, ctl):
+@njit(cache=True, error_model="numpy")
+def run_batch_serial(st, g, cfg, rec, ctl, kind, obstacles, faults):
     """Step every world of the bundles on one core (a single run is a batch of one). (Two
     functions, not one body compiled twice: Numba's cache keys its entries by function.)"""
     for w in range(st.pose.shape[0]):
-        run_world(w, st, g, cfg, rec, ctl)
+        run_world(w, st, g, cfg, rec, ctl, literally(kind), obstacles, faults)
 
 
 def control(k_stop, stop_on_capture, disable_on_contact=False, record=False, rec_every=1,
@@ -554,6 +570,17 @@ def control(k_stop, stop_on_capture, disable_on_contact=False, record=False, rec
     """The :data:`~.state.Control` scalars, typed as the kernels expect them."""
     return Control(int(k_stop), bool(stop_on_capture), bool(disable_on_contact), bool(record),
                    int(rec_every), bool(faults))
+
+
+def switches(sid, n_obstacles, faults):
+    """The compile-time switches of :func:`run_world` for worlds whose strategy ids are
+    ``sid`` (an int array), with ``n_obstacles`` obstacles, ``faults`` whether any world has
+    faults: (the common strategy id or MIXED, True or None, True or None). Each distinct
+    triple is its own compiled kernel (cached on disk like the others), so a first run
+    compiles only its strategy and only the obstacle and fault code it uses."""
+    ids = np.unique(np.asarray(sid))
+    kind = int(ids[0]) if len(ids) == 1 else MIXED
+    return kind, (True if n_obstacles > 0 else None), (True if faults else None)
 
 
 def step(world: World, k_stop: int, stop_on_capture: bool, rec: Records | None,
@@ -564,7 +591,8 @@ def step(world: World, k_stop: int, stop_on_capture: bool, rec: Records | None,
     run_batch_serial(world.state, world.geometry, world.config,
                      _EMPTY_RECORD if rec is None else rec,
                      control(k_stop, stop_on_capture, disable_on_contact, rec is not None,
-                             rec_every, world.has_faults))
+                             rec_every, world.has_faults),
+                     *switches(world.config.sid, world.obstacles.count, world.has_faults))
     return int(world.clock[CLK_PERIOD])
 
 

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..engine.loop import run_world
+from ..strategies.dispatch import MIXED
 from ..engine.state import (
     C_OTHER, C_OTHER_KIND, C_ROBOT, CLK_CAPTURE, CLK_CONTACTS, CLK_PERIOD, CONTACT_OBSTACLE,
     CONTACT_ROBOT, Control,
@@ -196,7 +197,8 @@ def step_world(w, st, g, cfg, rec, ctl0, actions, frame, last_act, with_last, we
     k = st.clock[w, CLK_PERIOD]
     before = st.clock[w, CLK_CAPTURE] >= 0
     run_world(w, st, g, cfg, rec, Control(k + 1, ctl0.stop_on_capture, ctl0.disable_on_contact,
-                                          ctl0.record, ctl0.rec_every, ctl0.faults))
+                                          ctl0.record, ctl0.rec_every, ctl0.faults),
+              MIXED, True, True)
     _contacts(w, st, n_robot, n_obstacle)
     observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacing)
     c_r = cfg.P[w, P_HUNTING_RADIUS]
@@ -222,7 +224,8 @@ def sense_world(w, st, g, cfg, rec, ctl0, last_act, with_last, obs, frame, radia
     observations."""
     k = st.clock[w, CLK_PERIOD]
     run_world(w, st, g, cfg, rec, Control(k, ctl0.stop_on_capture, ctl0.disable_on_contact,
-                                          ctl0.record, ctl0.rec_every, ctl0.faults))
+                                          ctl0.record, ctl0.rec_every, ctl0.faults),
+              MIXED, True, True)
     observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacing)
 
 

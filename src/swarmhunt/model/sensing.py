@@ -206,7 +206,8 @@ def sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of, ce
     ``nbr_dist``, through the grid when ``use_grid`` (its arrays as :func:`build_grid` needs
     them) or by brute force; robots flagged in ``gone`` are not sensed when ``any_gone``.
     Returns the grid (x0, y0, h, nx, ny), a dummy without it. The engine and the RL
-    environment's observations both sense through here."""
+    environment's observations both sense through here. (``gone`` may be None: no robot is
+    gone; the searches without it are passed an explicit None, so that they compile once.)"""
     m = pose.shape[0]
     grid = (0.0, 0.0, 1.0, 1, 1)
     if use_grid:
@@ -217,11 +218,11 @@ def sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of, ce
                                  nbr_dist, gone)
             else:
                 nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr,
-                                 nbr_dist)
+                                 nbr_dist, None)
     else:
         for j in range(m):
             if any_gone:
                 nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist, gone)
             else:
-                nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist)
+                nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist, None)
     return grid
