@@ -14,7 +14,7 @@ import numpy as np
 from numba import literally, njit, prange
 
 from ..model.barriers import (
-    BARRIER_NONE, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, MODE_VANISHED, N_FB,
+    BARRIER_NONE, BARRIER_ROBOT, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, MODE_VANISHED, N_FB,
 )
 from ..world.collisions import (
     N_SAMPLES, is_moving, pair_contact_time, prey_obstacle_clearance, robot_obstacle_clearance,
@@ -38,7 +38,8 @@ from ..model.sensing import (
     GRID_MIN_OBJECTS, object_kind, object_position, robots_near, sense_all,
 )
 from ..model.svf import (
-    N_TERMS, T_DIST, T_FAB, T_SIGA, T_SIGB, robot_decide, svf_terms, svf_terms_at,
+    N_TERMS, T_DIST, T_FAB, T_SIGA, T_SIGB, robot_decide_at, svf_terms, svf_terms_at,
+    terms_row,
 )
 from ..world.faults import (
     F_DROPOUT, F_SIGMA_NEIGHBOUR, F_SIGMA_TARGET, F_SIGMA_TRAVEL, F_SIGMA_TURN,
@@ -358,7 +359,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
     mem, act, frng, held = st.mem[w], st.act[w], st.frng[w], st.held[w]
     P, S, sid, F = cfg.P[w], cfg.S[w], cfg.sid[w], cfg.F[w]
     geo = (g.verts, g.part_start, g.part_closed, g.obs_part_start, g.motion)
-    obs_bound, pts_kind, obs_kind = g.obs_bound, g.pts_kind, g.obs_kind
+    obs_bound, pts_kind, obs_kind, pts_obs = g.obs_bound, g.pts_kind, g.obs_kind, g.pts_obs
     ri = np.int64(w) * np.int64(ctl.record)   # this world's records (a dummy row when off)
     k_stop, rec_every = ctl.k_stop, ctl.rec_every
     m = pose.shape[0]
@@ -456,6 +457,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
         for j in range(m):
             tgt[j, 0], tgt[j, 1] = tx, ty
             vh[j, 0], vh[j, 1] = vhx, vhy
+        s_nbr, s_nd, s_terms = nbr, nbr_dist, terms   # what the robots decide on
         if faults is not None:               # what each robot perceives (world.faults)
             for j in range(m):               # (inert robots keep the true rows)
                 for c in range(N_TERMS):
@@ -467,11 +469,9 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
                     if not _perceive(j, k, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, P, F,
                                      frng, held, pterms, pnd, pnbr, tgt, frows[j]):
                         vh[j, 0], vh[j, 1] = 0.0, 0.0
-            sensed = Sensed(k, tx, ty, vhx, vhy, pose, fb, pnbr, pnd, pterms, pts, g.pts_obs,
-                            pts_kind, P, act, tgt, vh)
-        else:
-            sensed = Sensed(k, tx, ty, vhx, vhy, pose, fb, nbr, nbr_dist, terms, pts,
-                            g.pts_obs, pts_kind, P, act, tgt, vh)
+            s_nbr, s_nd, s_terms = pnbr, pnd, pterms
+        sensed = Sensed(k, tx, ty, vhx, vhy, pose, fb, s_nbr, s_nd, s_terms, pts, pts_obs,
+                        pts_kind, P, act, tgt, vh)
         for j in range(m):
             t_contact[j] = -1.0
             plan[j, 3] = gamma
@@ -479,9 +479,10 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
                 plan[j, 0], plan[j, 1], plan[j, 2] = 0.0, 0.0, 0.0
                 continue
             if sid == SVF:     # the paper's law called directly: the dispatch's bundle costs
-                vx, vy, entered = robot_decide(j, fb, sensed.terms[j], sensed.nbr,
-                                               sensed.nbr_dist, g.pts_obs, vh[j, 0], vh[j, 1],
-                                               P)
+                ia = s_nbr[j, 0]
+                vx, vy, entered = robot_decide_at(
+                    j, fb, terms_row(s_terms, j), ia, s_nd[j, 0], s_nd[j, 1],
+                    BARRIER_ROBOT if ia < m else pts_obs[ia - m], vh[j, 0], vh[j, 1], P)
             else:              # SVF ~30% (measured, docs/architecture.md)
                 vx, vy, entered = decide_as(kind, sid, j, sensed, S, mem)
             clock[CLK_FB_ENTRIES] += entered

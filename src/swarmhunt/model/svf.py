@@ -106,7 +106,7 @@ def svf_terms_at(j, xj, yj, thj, ia, ka, ax, ay, da, ib, kb, bx, by, db, tx, ty,
 
 # Columns of the per-robot terms row that :func:`svf_terms` fills once per period.
 T_YX, T_YY, T_DIST, T_FT, T_FAB, T_SIGA, T_SIGB, T_NAX, T_NAY, T_DAB = range(10)
-N_TERMS = 10
+N_TERMS = 10   # (terms_row spells out the 10 columns)
 
 
 @njit(cache=True)
@@ -118,17 +118,39 @@ def robot_decide(j, fb, terms, nbr, nbr_dist, pts_obs, vhx, vhy, P):
     the side is chosen anew per episode, per barrier or per entry as ``following_side_memory``
     says) and returns (vx, vy, entered), ``entered`` = 1 when
     following starts this period. (vhx, vhy) is the perceived prey velocity v_h of eq (14).
+    The arithmetic is :func:`robot_decide_at`'s.
     """
+    m = nbr.shape[0]
+    ia = nbr[j, 0]
+    barrier = BARRIER_ROBOT if ia < m else pts_obs[ia - m]
+    return robot_decide_at(j, fb, terms, ia, nbr_dist[j, 0], nbr_dist[j, 1], barrier, vhx,
+                           vhy, P)
+
+
+@njit(cache=True)
+def terms_row(terms, j):
+    """Row j of an (m, N_TERMS) terms array as a tuple: no array view, so no reference-count
+    updates when it is passed on (docs/performance.md)."""
+    return (terms[j, 0], terms[j, 1], terms[j, 2], terms[j, 3], terms[j, 4], terms[j, 5],
+            terms[j, 6], terms[j, 7], terms[j, 8], terms[j, 9])
+
+
+@njit(cache=True)
+def robot_decide_at(j, fb, terms, ia, da, db, barrier, vhx, vhy, P):
+    """:func:`robot_decide` (Fig 3, eq 14) given robot j's terms row (a tuple or array), its
+    nearest object's id ia (-1 none), the distances da, db (L) to its two nearest objects, and
+    the barrier id of the nearest (BARRIER_ROBOT for a robot, else its obstacle's index).
+    Scalars rather than the sensing arrays: an array argument costs two atomic
+    reference-count updates per call, and this runs once per robot and period."""
     yx, yy, f_t, f_ab = terms[T_YX], terms[T_YY], terms[T_FT], terms[T_FAB]
     nax, nay, dab = terms[T_NAX], terms[T_NAY], terms[T_DAB]
     f_dis = P[P_FOLLOWING_DISTANCE]
-    da, db = nbr_dist[j, 0], nbr_dist[j, 1]
     radial = terms[T_DIST] - P[P_HUNTING_RADIUS]
     depth = P[P_FOLLOWING_EXIT_DEPTH]    # the paper's -1 L of Fig 3's exit test
     geom = entry_geometry(da, db, dab, f_dis)
     cos_a = nax * yx + nay * yy          # cos(dagl(angle(p_aj) - γ_y'))
-    behind = nbr[j, 0] >= 0 and cos_a > P[P_FOLLOWING_BEHIND_COSINE]
-    in_front = nbr[j, 0] >= 0 and cos_a <= 0.0
+    behind = ia >= 0 and cos_a > P[P_FOLLOWING_BEHIND_COSINE]
+    in_front = ia >= 0 and cos_a <= 0.0
     if fb[j, FB_LATCH] == 1 and (not geom or in_front):
         fb[j, FB_LATCH] = 0
     entered = 0
@@ -138,8 +160,6 @@ def robot_decide(j, fb, terms, nbr, nbr_dist, pts_obs, vhx, vhy, P):
     elif fb[j, FB_LATCH] == 0 and geom and radial >= -depth:
         fb[j, FB_MODE] = MODE_FOLLOW
         fb[j, FB_COUNT] = 0
-        ia = nbr[j, 0]
-        barrier = BARRIER_ROBOT if ia < nbr.shape[0] else pts_obs[ia - nbr.shape[0]]
         memory = P[P_FOLLOWING_SIDE_MEMORY]   # 0 per episode, 1 per barrier, 2 per entry
         if (fb[j, FB_DIR] == 0 or memory == 2.0
                 or (memory == 1.0 and fb[j, FB_BARRIER] != barrier)):
