@@ -124,3 +124,96 @@ def test_obstacles_move_in_the_animation(tmp_path):
              for a in arts]
     changed = [not np.allclose(b, a) for b, a in zip(before, after)]
     assert any(changed) and not all(changed)   # the cross moved, the still obstacles did not
+
+
+# --- thinned records (record_every > 1): one frame per recorded row -----------------------
+
+EVERY = 5
+
+
+@pytest.fixture(scope="module")
+def thin():
+    """paper-sim1 seed 1 captures at period 97 (not a multiple of 5); run on to 120."""
+    r = swarmhunt.simulate("paper-sim1", seed=1, periods=120, stop_on_capture=False,
+                           record_every=EVERY)
+    assert r.record_every == EVERY and r.metrics["capture_period"] == 97
+    return r
+
+
+def test_thinned_frames_are_the_recorded_rows(thin):
+    from swarmhunt.viz.animate import frame_labels
+
+    pose = thin.arrays["robot_pose"]
+    rows = pose.shape[0]
+    assert rows == 120 // EVERY + 1
+    # substeps does not matter: no plans exist for the periods between records
+    assert count_frames(thin, 3) == count_frames(thin) == rows
+    st = frame_states(thin, 3)
+    np.testing.assert_array_equal(st["row"], np.arange(rows))
+    np.testing.assert_array_equal(st["period"], np.arange(rows) * EVERY)
+    assert np.all(st["t"] == 0)
+    np.testing.assert_array_equal(st["robots"], pose)
+    np.testing.assert_array_equal(st["prey"], thin.arrays["prey_pose"][:, :2])
+    labels = frame_labels(thin, st)
+    assert labels[9].startswith("period  45/120  (time 20.25 T)")   # Γ = 0.45
+    assert "recorded every 5 periods" in labels[9]
+    assert labels[-1].startswith("period 120/120")
+    # the capture (period 97) shows from the first recorded period at or after it: 100
+    shown = [i for i, s in enumerate(labels) if "captured at period 97" in s]
+    assert shown == list(range(20, rows))
+    assert "after the last record" not in labels[20]
+    with pytest.raises(ValueError, match="record_every"):
+        prey_at(thin, 1, 0.1)
+
+
+def test_thinned_capture_after_the_last_record():
+    """Stopped at the capture (97): the last record is period 95, and its frame says so."""
+    from swarmhunt.viz.animate import frame_labels
+
+    r = swarmhunt.simulate("paper-sim1", seed=1, periods=400, record_every=EVERY)
+    st = frame_states(r)
+    assert st["period"][-1] == 95 and r.metrics["capture_period"] == 97
+    labels = frame_labels(r, st)
+    assert labels[-1].startswith("period 95/97")
+    assert "captured at period 97 (after the last record)" in labels[-1]
+    assert not any("captured" in s for s in labels[:-1])
+
+
+def test_thinned_trails_join_recorded_poses(thin):
+    """The trail of a frame is made of the recorded poses of the last trail_periods rows."""
+    from swarmhunt.viz import animate as anim
+    from swarmhunt.viz.plotting import ArenaView
+
+    seen = []
+    orig = ArenaView.update
+
+    def spy(self, period, t, robots, prey_xy, trails=None, **kw):
+        seen.append((period, [np.array(tr) for tr in trails]))
+        return orig(self, period, t, robots, prey_xy, trails=trails, **kw)
+
+    ArenaView.update = spy
+    try:
+        frames = list(anim.render_frames(thin, substeps=4, trail_periods=3, dpi=30))
+    finally:
+        ArenaView.update = orig
+    assert len(frames) == len(seen) == thin.arrays["robot_pose"].shape[0]
+    period, trails = seen[10]
+    assert period == 50                                  # obstacles at time 50 Γ
+    np.testing.assert_array_equal(trails[4], thin.arrays["robot_pose"][7:11, 4, :2])
+
+
+def test_thinned_gif_and_command(thin, tmp_path):
+    from PIL import Image
+
+    from swarmhunt.cli.main import app
+
+    thin.save(tmp_path / "r", plots=False)
+    res = CliRunner().invoke(app, ["animate", str(tmp_path / "r"), "--substeps", "4"])
+    assert res.exit_code == 0, res.output
+    rows = thin.arrays["robot_pose"].shape[0]
+    with Image.open(tmp_path / "r" / "animation.gif") as im:
+        assert im.n_frames == rows
+    out = " ".join(res.output.split())                  # rich wraps at the terminal width
+    assert f"{rows} frames, one per recorded period (every {EVERY})" in out
+    res = CliRunner().invoke(app, ["animate", "--help"])
+    assert "--record-every" in res.output

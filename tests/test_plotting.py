@@ -331,3 +331,34 @@ def test_paper_sim2_figures_draw_the_obstacles():
     assert sum(moved) == 2                                   # the cross's two arms only
     fig = plot_ring_quality(r)
     assert len(by_gid(fig.axes[0].texts, "gap-label")) == 8
+
+
+def test_thinned_snapshots_and_ring_draw_obstacles_at_the_true_period():
+    """record_every = 10: snapshot row 3 is period 30, so the moving cross is drawn where it
+    is at 30 Γ (it was drawn at 3 Γ, the row's index), in the snapshots and the ring panel."""
+    from swarmhunt.viz.plotting import (
+        obstacle_moves, obstacle_parts, plot_ring_quality, plot_snapshots,
+    )
+
+    r = swarmhunt.simulate("paper-sim2", periods=60, stop_on_capture=False, record_every=10)
+    gamma = r.scenario.control_period
+    moving = np.flatnonzero(obstacle_moves(r))
+    assert moving.size >= 1
+
+    def drawn(ax):
+        return [np.asarray(a.get_xydata() if hasattr(a, "get_xydata") else a.get_xy())
+                for a in by_gid(ax.lines + ax.patches, "obstacle")]
+
+    def shown_at(ax, period):
+        """Every moving part at period·Γ is one of the obstacles drawn in ax."""
+        xys = drawn(ax)
+        return all(any(len(x) >= len(want) and np.allclose(x[:len(want)], want, atol=1e-9)
+                       for x in xys)
+                   for o, want, _, _ in obstacle_parts(r, period * gamma) if o in moving)
+
+    fig = plot_snapshots(r, periods=[3])
+    (ax,) = [a for a in fig.axes if a.get_gid() == "snapshot-3"]
+    assert ax.get_title() == "(a) period 30"
+    assert shown_at(ax, 30) and not shown_at(ax, 3)
+    fig = plot_ring_quality(r)                           # the last row, 6: period 60
+    assert shown_at(fig.axes[0], 60) and not shown_at(fig.axes[0], 6)

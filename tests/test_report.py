@@ -184,3 +184,119 @@ def test_replay_in_headless_chromium(run, report_file, tmp_path):
     keep = os.environ.get("SWARMHUNT_SCREENSHOT")             # for a human to look at
     if keep:
         shutil.copy(shot, keep)
+
+
+# --- thinned records (record_every > 1) -----------------------------------------------------
+
+EVERY = 5
+
+
+@pytest.fixture(scope="module")
+def thin():
+    """paper-sim1 seed 1 captures at period 97 (not a multiple of 5); run on to 120."""
+    r = swarmhunt.simulate("paper-sim1", seed=1, periods=120, stop_on_capture=False,
+                           record_every=EVERY)
+    assert r.metrics["capture_period"] == 97
+    return r
+
+
+@pytest.fixture(scope="module")
+def thin_file(thin, tmp_path_factory):
+    return write_report(thin, tmp_path_factory.mktemp("thin") / "report.html")
+
+
+def _data(text):
+    raw = re.search(r'<script type="application/json" id="run-data">(.*?)</script>', text,
+                    re.DOTALL).group(1)
+    return json.loads(raw.replace("<\\/", "</"))
+
+
+def test_thinned_embedded_data_and_note(thin, thin_file, text):
+    t = thin_file.read_text(encoding="utf-8")
+    data = _data(t)
+    assert data["record_every"] == EVERY and data["periods"] == 120
+    assert len(data["robot_pose"]) == 120 // EVERY + 1
+    np.testing.assert_array_equal(np.array(data["robot_pose"]), thin.arrays["robot_pose"])
+    assert data["capture"] == 97 and data["capture_row"] == 20     # period 100: first after
+    assert 'id="replay-records"' in t and "one period in 5" in t
+    assert "arrows step one recorded period" in t and "in-between poses are computed" not in t
+    full = _data(text)                                    # every period recorded: no note
+    assert full["record_every"] == 1 and full["capture_row"] == full["capture"]
+    assert 'id="replay-records"' not in text
+    assert "in-between poses are computed" in text
+
+
+def test_template_filled_in_one_pass():
+    """A scenario description that spells a template slot stays as written."""
+    sc = swarmhunt.load_scenario("paper-sim1").with_changes(description="see %%DATA%% here")
+    html = build_report(swarmhunt.simulate(sc, seed=1, periods=3))
+    assert "see %%DATA%% here" in html
+    assert html.count('<script type="application/json" id="run-data">') == 1
+
+
+def test_thinned_replay_in_headless_chromium(thin, thin_file, tmp_path):
+    sync_api = _browser()
+    pose = thin.arrays["robot_pose"]
+    prey = thin.arrays["prey_pose"]
+    rows = pose.shape[0]
+    with sync_api.sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 1100, "height": 900})
+            errors = []
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto(thin_file.as_uri())
+            page.wait_for_function("() => window.swarmReplay && window.swarmReplay.draws > 0")
+            assert page.evaluate("() => window.swarmReplay.recordEvery") == EVERY
+            slider = page.locator("#period")
+            assert page.evaluate("() => document.getElementById('period').max") == str(rows - 1)
+            assert "records/s" in page.locator("#speed option").first.text_content()
+
+            slider.focus()
+            for _ in range(9):                               # one recorded row per step
+                page.keyboard.press("ArrowRight")
+            d = _drawn(page)
+            assert d["k"] == 45 and d["t"] == 0 and slider.input_value() == "9"
+            np.testing.assert_array_equal(d["robots"], pose[9])
+            np.testing.assert_array_equal(d["prey"], prey[9, :2])
+            label = page.locator("#replay-label").text_content()
+            assert "period 45/120" in label and "recorded every 5 periods" in label
+            assert "captured" not in label
+
+            # the capture (period 97) shows from row 20 (period 100) on, not at row 19
+            page.evaluate("() => window.swarmReplay.seek(95, 0)")
+            assert "captured" not in page.locator("#replay-label").text_content()
+            page.evaluate("() => window.swarmReplay.seek(100, 0)")
+            assert "captured at period 97" in page.locator("#replay-label").text_content()
+
+            # seek inside a skipped period: the recorded row at or before it, no motion
+            page.evaluate("() => window.swarmReplay.seek(47, 0.2)")
+            d = _drawn(page)
+            assert d["k"] == 45 and d["t"] == 0
+            np.testing.assert_array_equal(d["robots"], pose[9])
+
+            page.keyboard.press("End")
+            d = _drawn(page)
+            assert d["k"] == 120
+            np.testing.assert_array_equal(d["robots"], pose[rows - 1])
+
+            # Play, then pause: always a recorded state, never an in-between pose.
+            page.evaluate("() => window.swarmReplay.seek(0, 0)")
+            page.select_option("#speed", "8")
+            page.click("#play")
+            page.wait_for_timeout(700)
+            page.click("#play")
+            d = _drawn(page)
+            row = page.evaluate("() => window.swarmReplay.row")
+            assert 0 < row < rows and d["k"] == row * EVERY and d["t"] == 0
+            np.testing.assert_array_equal(d["robots"], pose[row])
+
+            page.evaluate("() => window.swarmReplay.seek(100, 0)")
+            shot = tmp_path / "thin.png"
+            page.locator("#replay-section").screenshot(path=str(shot))
+            assert not errors, errors
+        finally:
+            browser.close()
+    keep = os.environ.get("SWARMHUNT_SCREENSHOT_THIN")       # for a human to look at
+    if keep:
+        shutil.copy(shot, keep)

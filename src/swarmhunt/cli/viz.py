@@ -57,12 +57,19 @@ def register(app: typer.Typer) -> None:
         fps: int = typer.Option(20, min=1, max=120, help="frames per second"),
         substeps: int = typer.Option(5, min=1, max=100,
                                      help="frames per control period (the motion inside a "
-                                          "period is exact)"),
+                                          "period is exact); a run recorded with "
+                                          "--record-every N > 1 gets one frame per recorded "
+                                          "period instead (no plans between records)"),
         out: Optional[Path] = typer.Option(None, help="output file (default: "
                                                       "RUN_DIR/animation.FORMAT)"),
     ):
         """Animate a run: oriented robots, trails, prey, rings, period counter; GIF through
-        Pillow, MP4 through the ffmpeg of imageio-ffmpeg (pip install 'swarmhunt\\[anim]')."""
+        Pillow, MP4 through the ffmpeg of imageio-ffmpeg (pip install 'swarmhunt\\[anim]').
+
+        A run recorded with --record-every N > 1 is drawn as one frame per recorded period
+        (0, N, 2N, ...), labelled with its true period: the periods in between have no
+        recorded plans, so no motion inside a period is drawn and --substeps is not used.
+        """
         from rich.progress import (
             BarColumn,
             MofNCompleteColumn,
@@ -94,7 +101,10 @@ def register(app: typer.Typer) -> None:
             task = bar.add_task(f"rendering {path.name}", total=total)
             n = anim.animate(run, path, fmt=fmt, fps=fps, substeps=substeps,
                              progress=lambda k, t: bar.update(task, completed=k))
-        console.print(f"{path} ({n} frames, {n / fps:.1f} s at {fps} fps)", highlight=False)
+        thinned = (f", one per recorded period (every {run.record_every})"
+                   if run.record_every > 1 else "")
+        console.print(f"{path} ({n} frames{thinned}, {n / fps:.1f} s at {fps} fps)",
+                      highlight=False)
 
     @app.command()
     def report(
@@ -103,7 +113,9 @@ def register(app: typer.Typer) -> None:
                                                       "RUN_DIR/report.html)"),
     ):
         """Write one self-contained report.html: scenario, parameters, stability checks,
-        metrics, figures and an interactive replay (opens offline)."""
+        metrics, figures and an interactive replay (opens offline). A run recorded with
+        --record-every N > 1 is replayed one recorded period at a time (no motion inside
+        periods)."""
         from .main import console
         from ..viz.report import write_report
 

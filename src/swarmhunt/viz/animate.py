@@ -5,6 +5,12 @@ form (:meth:`Run.poses_at` for the robots, the prey's speed law for the prey), t
 for the last recorded state: ``periods * substeps + 1`` frames in all. So the
 stop-rotate-translate motion shows: a robot first turns on the spot, then drives straight.
 
+A run with thinned records (``record_every`` = N > 1: row i holds state and period i·N) has
+no plans for the periods between its rows, and the prey's heading in period k is recorded
+only in state k + 1; so such a run is drawn as one frame per recorded state row (``substeps``
+is not used), labelled with its true period i·N and time i·N·Γ, trails joining the recorded
+poses.
+
 GIF needs only Pillow (a matplotlib dependency). MP4 uses the ffmpeg binary that the PyPI
 package ``imageio-ffmpeg`` ships (``pip install 'swarmhunt[anim]'``). matplotlib is imported
 inside the functions and drawn on the Agg canvas, never pyplot.
@@ -35,6 +41,10 @@ def prey_at(run, period: int, t: float) -> np.ndarray:
     """
     from ..model.prey import prey_advance
 
+    if run.record_every > 1:
+        raise ValueError(f"prey_at needs the records of every period: this run kept one in "
+                         f"{run.record_every} (record_every), and period k's prey heading is "
+                         f"in state k + 1")
     prey = run.arrays["prey_pose"]
     n = run.arrays["prey_mode"].shape[0]
     if not 0 <= period < n:
@@ -49,19 +59,30 @@ def prey_at(run, period: int, t: float) -> np.ndarray:
 
 
 def count_frames(run, substeps: int = SUBSTEPS) -> int:
-    """Frames of an animation: ``substeps`` per period plus the last state."""
+    """Frames of an animation: ``substeps`` per period plus the last state; with thinned
+    records (``record_every`` > 1) one per recorded state row."""
+    if run.record_every > 1:
+        return run.arrays["robot_pose"].shape[0]
     return run.arrays["plan"].shape[0] * int(substeps) + 1
 
 
 def frame_states(run, substeps: int = SUBSTEPS) -> dict:
     """The instants of every frame and what is drawn there.
 
-    Returns dict(period (F,) int, t (F,) time into the period (T), robots (F, m, 3) exact
-    poses, prey (F, 2) exact positions), F = :func:`count_frames`.
+    Returns dict(row (F,) record row, period (F,) int true period k, t (F,) time into the
+    period (T), robots (F, m, 3) exact poses, prey (F, 2) exact positions),
+    F = :func:`count_frames`. With thinned records (``record_every`` = N > 1) frame i is
+    record row i: period i·N, t = 0, the recorded poses.
     """
     substeps = int(substeps)
     if substeps < 1:
         raise ValueError(f"substeps = {substeps}: must be >= 1")
+    every = run.record_every
+    if every > 1:
+        rows = np.arange(run.arrays["robot_pose"].shape[0])
+        return dict(row=rows, period=rows * every, t=np.zeros(len(rows)),
+                    robots=np.array(run.arrays["robot_pose"], dtype=float),
+                    prey=np.array(run.arrays["prey_pose"][:, :2], dtype=float))
     gamma = run.scenario.control_period
     n = run.arrays["plan"].shape[0]
     F = count_frames(run, substeps)
@@ -81,7 +102,7 @@ def frame_states(run, substeps: int = SUBSTEPS) -> dict:
     period[f], t[f] = n, 0.0
     robots[f] = run.arrays["robot_pose"][n]
     prey[f] = run.arrays["prey_pose"][n, :2]
-    return dict(period=period, t=t, robots=robots, prey=prey)
+    return dict(row=period.copy(), period=period, t=t, robots=robots, prey=prey)
 
 
 def _figure(run, states: dict, dpi: int):
@@ -131,18 +152,44 @@ def _figure(run, states: dict, dpi: int):
     return fig, view, counter
 
 
-def _counter_text(run, k: int, t: float) -> str:
+def periods_run(run) -> int:
+    """Periods the run simulated (with thinned records more than the recorded rows)."""
+    if run.record_every == 1:
+        return int(run.arrays["plan"].shape[0])
+    return int(run.metrics.get("periods", (run.arrays["robot_pose"].shape[0] - 1)
+                               * run.record_every))
+
+
+def _counter_text(run, k: int, t: float, row: int, last: int) -> str:
+    """The counter of the frame at true period k, t into it (record row ``row``); ``last``:
+    the true period of the last frame (the capture is named there at the latest)."""
     from ..model.prey import PREY_MODE_NAMES
 
-    n = run.arrays["plan"].shape[0]
+    n = periods_run(run)
+    every = run.record_every
     gamma = run.scenario.control_period
-    line = f"period {k:>{len(str(n))}d}/{n}  t = {t:.2f} T  (time {k * gamma + t:.2f} T)"
-    if k < n:
-        line += f"\nprey: {PREY_MODE_NAMES[int(run.arrays['prey_mode'][k])]}"
+    if every == 1:
+        line = f"period {k:>{len(str(n))}d}/{n}  t = {t:.2f} T  (time {k * gamma + t:.2f} T)"
+    else:
+        line = (f"period {k:>{len(str(n))}d}/{n}  (time {k * gamma:.2f} T)\n"
+                f"recorded every {every} periods, one frame each")
+    more = []
+    if row < run.arrays["prey_mode"].shape[0]:
+        more.append(f"prey: {PREY_MODE_NAMES[int(run.arrays['prey_mode'][row])]}")
     cap = run.metrics.get("capture_period")
-    if cap is not None and k >= cap:
-        line += ("\n" if k >= n else ", ") + f"captured at period {cap}"
-    return line
+    if cap is not None and (k >= cap or k == last):
+        more.append(f"captured at period {cap}"
+                    + ("" if k >= cap else " (after the last record)"))
+    return "\n".join([line, ", ".join(more)] if more else [line])
+
+
+def frame_labels(run, states: dict) -> list[str]:
+    """The counter text of every frame of ``states`` (:func:`frame_states`): the true
+    period, time, the prey's mode and, from the first frame at or after it (at the latest the
+    last frame), the capture."""
+    last = int(states["period"][-1])
+    return [_counter_text(run, int(k), float(t), int(row), last)
+            for k, t, row in zip(states["period"], states["t"], states["row"])]
 
 
 def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERIODS,
@@ -167,15 +214,17 @@ def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERI
     ax = view.ax
     mode = np.asarray(run.arrays["control_mode"])
     m = states["robots"].shape[1]
-    back = max(int(trail_periods), 0) * int(substeps)
+    # The trail: the last trail_periods periods, or recorded rows with thinned records.
+    back = max(int(trail_periods), 0) * (int(substeps) if run.record_every == 1 else 1)
+    labels = frame_labels(run, states)
     for f in range(len(states["t"])):
-        k, t = int(states["period"][f]), float(states["t"][f])
+        k, t, row = int(states["period"][f]), float(states["t"][f]), int(states["row"][f])
         f0 = max(0, f - back)
         view.update(k, t, states["robots"][f], states["prey"][f],
                     trails=[states["robots"][f0:f + 1, j, :2] for j in range(m)],
                     prey_trail=states["prey"][f0:f + 1],
-                    mode=mode_at(mode, k))
-        counter.set_text(_counter_text(run, k, t))
+                    mode=mode_at(mode, row))
+        counter.set_text(labels[f])
         fig.canvas.restore_region(background)
         for a in moving:
             ax.draw_artist(a)
@@ -189,8 +238,10 @@ def animate(run, path: str | Path, fmt: Optional[str] = None, fps: int = FPS,
     """Write an animation of ``run`` to ``path``; returns the number of frames.
 
     fmt: "gif" or "mp4" (default: from the suffix of ``path``). fps: frames per second.
-    substeps: frames per period. trail_periods: trail length, in periods. dpi: pixels per
-    inch of the 6.4-inch square frame (default 80 for GIF, 100 for MP4).
+    substeps: frames per period (with thinned records, one frame per recorded row and
+    substeps unused). trail_periods: trail length, in periods (recorded rows with thinned
+    records). dpi: pixels per inch of the 4.8-inch square frame (default 100 for GIF, 160
+    for MP4).
     progress: called as ``progress(frames_done, frames_total)``.
     """
     path = Path(path)

@@ -308,6 +308,16 @@ def _capture(run) -> Optional[int]:
     return None if cap is None else int(cap)
 
 
+def capture_row(run) -> Optional[int]:
+    """The record row that shows the capture: the first recorded state at or after the
+    capture period (row ⌈c / record_every⌉), or the last row when the capture came after the
+    last recorded state (thinned records). None without a capture."""
+    cap = _capture(run)
+    if cap is None:
+        return None
+    return min(-(-cap // run.record_every), run.arrays["robot_pose"].shape[0] - 1)
+
+
 def _letter(i: int) -> str:
     return "abcdefghijklmnopqrstuvwxyz"[i] if i < 26 else str(i + 1)
 
@@ -720,7 +730,8 @@ def plot_snapshots(run, path: Optional[str | Path] = None, periods: Optional[lis
         trails = [pose[:k + 1, j, :2] for j in range(m)]
         clutter = np.concatenate([pose[:k + 1, :, :2].reshape(-1, 2), prey[:k + 1, :2]])
         where = _label_positions(pose[k, :, :2], clutter, box, lo, hi)
-        view.update(k, 0.0, pose[k], prey[k, :2], trails=trails, prey_trail=prey[:k + 1, :2],
+        view.update(k * run.record_every, 0.0, pose[k], prey[k, :2], trails=trails,
+                    prey_trail=prey[:k + 1, :2],
                     mode=mode_at(mode, k), label_xy=where)
         ax.set_aspect("equal")
         ax.set_xlim(lo[0], hi[0])
@@ -819,7 +830,7 @@ def plot_ring_quality(run, path: Optional[str | Path] = None):
     recent = max(0, k - 8)
     d = pose[k, :, :2] - centre
     n = np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-9)
-    view.update(k, 0.0, pose[k], centre,
+    view.update(k * run.record_every, 0.0, pose[k], centre,     # row k: period k·N
                 trails=[pose[recent:k + 1, j, :2] for j in range(m)],
                 prey_trail=prey[recent:k + 1, :2], mode=mode_at(run.arrays["control_mode"], k),
                 label_xy=pose[k, :, :2] - 1.1 * size * d / n)

@@ -11,8 +11,13 @@ and computes the poses inside a period in JavaScript with the same closed form a
 to the cruise speed) and the prey's speed law (``prey.prey_advance``). So the file stays
 small (no pre-sampled frames), any instant can be shown, and at whole periods the drawn poses
 are the recorded ones exactly. The page exposes what it last drew as ``window.swarmReplay``
-(period, t, robots, prey) with ``seek(period, t)``, ``play()`` and ``pause()``, for tests and
-for the curious.
+(period, row, t, robots, prey) with ``seek(period, t)``, ``play()`` and ``pause()``, for tests
+and for the curious.
+
+A run with thinned records (``record_every`` = N > 1: row i holds state and period i·N) has no
+plans for the periods between its rows, so its replay steps from recorded row to recorded row
+(the slider and the speed count records), labelled with the true period i·N and time i·N·Γ,
+and draws no motion inside a period; the page says so above the canvas.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ import html
 import io
 import json
 import math
+import re
 from pathlib import Path
 from typing import Optional
 
@@ -43,6 +49,7 @@ METRIC_MEANINGS = {
     "prey_mode_periods": "periods the prey spent in each mode (eqs 6-7)",
     "seed": "seed of the prey's wandering (the only randomness)",
     "control_period": "control period Γ (T)",
+    "record_every": "periods between recorded rows (row i is state and period i·N)",
     "version": "swarmhunt version that made the run",
 }
 
@@ -100,9 +107,11 @@ def replay_data(run) -> dict:
     closed form (see the module docstring)."""
     from matplotlib.colors import to_hex
 
+    from .animate import periods_run
     from .plotting import (
         OBSTACLE_STYLE,
         arena_limits,
+        capture_row,
         obstacle_moves,
         obstacle_points,
         robot_colors,
@@ -114,9 +123,10 @@ def replay_data(run) -> dict:
     pose = np.asarray(a["robot_pose"], dtype=float)
     prey = np.asarray(a["prey_pose"], dtype=float)
     m = pose.shape[1]
-    n = int(a["plan"].shape[0])
+    every = run.record_every
     gamma = run.scenario.control_period
-    times = np.unique(np.round(np.linspace(0, n, 25))) * gamma
+    last = (pose.shape[0] - 1) * every               # the true period of the last record
+    times = np.unique(np.round(np.linspace(0, last, 25))) * gamma
     lo, hi = arena_limits(np.concatenate([pose[..., :2].reshape(-1, 2), prey[:, :2],
                                           obstacle_points(run, times)]),
                           prey[:, :2], p.hunting_radius, margin=0.03)
@@ -133,8 +143,8 @@ def replay_data(run) -> dict:
                                   moving=bool(moves[o]),
                                   verts=_finite(a["obstacle_verts"][int(ps[q]):int(ps[q + 1])])))
     return dict(
-        scenario=run.scenario.name, m=m, periods=n,
-        gamma=gamma, capture=run.metrics.get("capture_period"),
+        scenario=run.scenario.name, m=m, periods=periods_run(run), record_every=every,
+        gamma=gamma, capture=run.metrics.get("capture_period"), capture_row=capture_row(run),
         am=p.robot_max_accel, wm=p.robot_max_turn_rate, wam=p.robot_max_turn_accel,
         prey_walk_speed=p.prey_walk_speed, prey_max_speed=p.prey_max_speed, escape=ESCAPE,
         prey_mode_names=["wander", "confront", "escape"],
@@ -273,6 +283,23 @@ def build_report(run, title: Optional[str] = None) -> str:
         f'<figure id="fig-{name}"><img alt="{html.escape(name)}" src="{uri}">'
         f'<figcaption>{html.escape(FIGURE_CAPTIONS.get(name, name))}</figcaption></figure>'
         for name, uri in figs.items())
+    every = run.record_every
+    if every == 1:
+        records_note = ""
+        motion = ("Inside each period the robots first turn on the spot, then drive straight "
+                  "(stop-rotate-translate); these in-between poses are computed here from the "
+                  "recorded plans with the same closed form as the simulator, and at whole "
+                  "periods they are the recorded states. Keys: space plays or pauses; with the "
+                  "slider focused, arrows step one period.")
+    else:
+        records_note = (
+            f'<p class="note" id="replay-records">This run kept one period in {every} '
+            f'(<code>--record-every {every}</code>): the replay steps from recorded period to '
+            f'recorded period (0, {every}, {2 * every}, ...), showing the recorded states; the '
+            f'periods in between have no recorded plans, so no motion inside a period is '
+            f'drawn. The slider and the speed count recorded periods.</p>')
+        motion = ("Each step is a recorded state (see above). Keys: space plays or pauses; "
+                  "with the slider focused, arrows step one recorded period.")
     data = json.dumps(replay_data(run), allow_nan=False, separators=(",", ":"))
     data = data.replace("</", "<\\/")
     stamp = _dt.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
@@ -281,25 +308,29 @@ def build_report(run, title: Optional[str] = None) -> str:
                f"{outcome}. Final ring: gaps {m['ring_gap_deg_min']:.1f}°–"
                f"{m['ring_gap_deg_max']:.1f}° (ideal {360 / len(sc.robots):.4g}°), "
                f"radius within {m['radius_error_max']:.2g} L of c_r = {p.hunting_radius:g}.")
-    return (_asset("report.html")
-            .replace("%%TITLE%%", html.escape(title))
-            .replace("%%CSS%%", _asset("report.css"))
-            .replace("%%SUMMARY%%", html.escape(summary))
-            .replace("%%DESCRIPTION%%", html.escape(sc.description or ""))
-            .replace("%%STAMP%%", html.escape(f"swarmhunt {__version__}, {stamp}"))
-            .replace("%%METRICS%%", _table(["metric", "value", "meaning"], metrics_rows))
-            .replace("%%STABILITY%%", _stability_section(run))
-            .replace("%%FIGURES%%", fig_html)
-            .replace("%%SCENARIO%%", _table(["", ""], scen_rows, "kv"))
-            .replace("%%ROBOTS%%", _table(["robot", "x (L)", "y (L)", "heading (rad)",
-                                           "heading (deg)"], robot_rows) + obstacles_html)
-            .replace("%%PARAMS%%", _table(["name", "symbol", "source", "unit", "value",
-                                           "default", "allowed", "meaning"], params_rows,
-                                          "params"))
-            .replace("%%TOML%%", toml)
-            .replace("%%DATA%%", data)
-            .replace("%%JS%%", _asset("report.js")))
-
+    fields = {
+        "TITLE": html.escape(title),
+        "CSS": _asset("report.css"),
+        "SUMMARY": html.escape(summary),
+        "DESCRIPTION": html.escape(sc.description or ""),
+        "STAMP": html.escape(f"swarmhunt {__version__}, {stamp}"),
+        "METRICS": _table(["metric", "value", "meaning"], metrics_rows),
+        "STABILITY": _stability_section(run),
+        "RECORDS_NOTE": records_note,
+        "REPLAY_MOTION": html.escape(motion),
+        "FIGURES": fig_html,
+        "SCENARIO": _table(["", ""], scen_rows, "kv"),
+        "ROBOTS": _table(["robot", "x (L)", "y (L)", "heading (rad)", "heading (deg)"],
+                         robot_rows) + obstacles_html,
+        "PARAMS": _table(["name", "symbol", "source", "unit", "value", "default", "allowed",
+                          "meaning"], params_rows, "params"),
+        "TOML": toml,
+        "DATA": data,
+        "JS": _asset("report.js"),
+    }
+    # One pass over the template: a %%NAME%% inside a filled-in text (a scenario's
+    # description, say) stays as written.
+    return re.sub(r"%%([A-Z_]+)%%", lambda mt: fields[mt.group(1)], _asset("report.html"))
 
 def write_report(run, path: str | Path, title: Optional[str] = None) -> Path:
     """Write the self-contained report of ``run`` to ``path`` (an .html file)."""

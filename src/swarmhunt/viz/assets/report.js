@@ -1,7 +1,10 @@
 (function () {
   "use strict";
   const D = JSON.parse(document.getElementById("run-data").textContent);
-  const N = D.periods, G = D.gamma;
+  // Row i of the records is state (and period) i·E; E = 1 unless the run kept one period in
+  // E (record_every). With E > 1 the periods between rows have no plans, so the replay steps
+  // from recorded row to recorded row and draws no motion inside a period.
+  const N = D.periods, G = D.gamma, E = D.record_every, R = D.robot_pose.length - 1;
   const canvas = document.getElementById("arena");
   const ctx = canvas.getContext("2d");
   const slider = document.getElementById("period");
@@ -9,7 +12,12 @@
   const speedSel = document.getElementById("speed");
   const trailsBox = document.getElementById("trails");
   const label = document.getElementById("replay-label");
-  slider.max = String(N);
+  slider.max = String(R);
+  if (E > 1) {
+    for (const o of speedSel.options) {
+      o.textContent = o.value + " records/s (" + Number(o.value) * E + " periods/s)";
+    }
+  }
 
   // ---- the closed form of motion.pose_at (eqs 12-13, 15-16) and prey.prey_advance (eq 7)
   function turnedAngle(t) {
@@ -48,10 +56,10 @@
     const e = Math.exp(-t);
     return vo * t + (v0 - vo) * (1 - e);
   }
-  function stateAt(k, t) {
-    if (k >= N) { k = N; t = 0; }
+  function stateAt(k, t) {  // k: record row (the period when E = 1), t: time into it
+    if (k >= R) { k = R; t = 0; }
     const rec = D.robot_pose[k], pr = D.prey_pose[k];
-    if (t <= 0) {
+    if (t <= 0 || E > 1) {
       return { robots: rec.map(p => [p[0], p[1], p[2]]), prey: [pr[0], pr[1]] };
     }
     const robots = rec.map((p, j) => poseAt(p, D.plan[k][j], t));
@@ -141,15 +149,16 @@
   }
 
   const TRAIL = 6;  // periods of trail
-  function draw(k, t) {
-    const st = stateAt(k, t);
+  function draw(row, t) {  // record row (the period when E = 1), t into the period
+    if (E > 1) t = 0;
+    const st = stateAt(row, t), k = row * E;  // k: the true period
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.clearRect(0, 0, W, H);
     drawGrid();
     drawObstacles(k, t);
     circle(st.prey, D.prey_domain_radius, [], 1.1, "#595959");
     circle(st.prey, D.hunting_radius, [1.5, 3], 1.4, "#262626");
-    const k0 = Math.max(0, k - TRAIL), kk = Math.min(k, N);
+    const k0 = Math.max(0, row - TRAIL), kk = Math.min(row, R);  // recorded rows
     if (trailsBox.checked) {
       for (let j = 0; j < D.m; j++) {
         ctx.beginPath(); ctx.strokeStyle = D.colors[j]; ctx.lineWidth = 1.4 * dpr;
@@ -169,8 +178,9 @@
       ctx.globalAlpha = 1;
     }
     // plotting.mode_at: period k's modes; at the last state, the robots disabled or lost last
-    const following = k < N ? D.control_mode[k] :
-      (N > 0 ? D.control_mode[N - 1].map(v => (v >= 2 ? v : 0)) : null);
+    const nc = D.control_mode.length;
+    const following = row < nc ? D.control_mode[row] :
+      (nc > 0 ? D.control_mode[nc - 1].map(v => (v >= 2 ? v : 0)) : null);
     ctx.font = "bold " + (11 * dpr) + "px sans-serif";
     ctx.textAlign = "center"; ctx.textBaseline = "middle";
     for (let j = 0; j < D.m; j++) {
@@ -194,17 +204,20 @@
     ctx.fillStyle = "#000";
     ctx.fillRect(X(st.prey[0]) - ps / 2, Y(st.prey[1]) - ps / 2, ps, ps);
     // counter
-    let txt = "period " + k + "/" + N + "   t = " + t.toFixed(3) + " T   time " +
-              (k * G + t).toFixed(2) + " T";
-    if (k < N) txt += "   prey: " + D.prey_mode_names[D.prey_mode[k]];
-    if (D.capture !== null && k >= D.capture) txt += "   captured at period " + D.capture;
+    let txt = "period " + k + "/" + N + (E > 1 ? "" : "   t = " + t.toFixed(3) + " T") +
+              "   time " + (k * G + t).toFixed(2) + " T";
+    if (E > 1) txt += "   (recorded every " + E + " periods)";
+    if (row < D.prey_mode.length) txt += "   prey: " + D.prey_mode_names[D.prey_mode[row]];
+    if (D.capture_row !== null && row >= D.capture_row) {
+      txt += "   captured at period " + D.capture + (k < D.capture ? " (after the last record)" : "");
+    }
     label.textContent = txt;
     ctx.font = (12 * dpr) + "px monospace"; ctx.textAlign = "left"; ctx.textBaseline = "top";
     ctx.fillStyle = "rgba(255,255,255,0.85)";
     const w = ctx.measureText(txt).width;
     ctx.fillRect(6 * dpr, 6 * dpr, w + 10 * dpr, 18 * dpr);
     ctx.fillStyle = "#222"; ctx.fillText(txt, 11 * dpr, 9 * dpr);
-    window.swarmReplay.period = k; window.swarmReplay.t = t;
+    window.swarmReplay.period = k; window.swarmReplay.row = row; window.swarmReplay.t = t;
     window.swarmReplay.robots = st.robots; window.swarmReplay.prey = st.prey;
     window.swarmReplay.draws += 1;
   }
@@ -212,8 +225,8 @@
   // ---- playback
   let tau = 0, playing = false, last = null;
   function show() {
-    let k = Math.floor(tau), t = (tau - k) * G;
-    if (k >= N) { k = N; t = 0; }
+    let k = Math.floor(tau), t = E > 1 ? 0 : (tau - k) * G;
+    if (k >= R) { k = R; t = 0; }
     draw(k, t);
     slider.value = String(k);
   }
@@ -221,22 +234,27 @@
     if (!playing) return;
     if (last !== null) tau += (now - last) / 1000 * Number(speedSel.value);
     last = now;
-    if (tau >= N) { tau = N; pause(); }
+    if (tau >= R) { tau = R; pause(); }
     show();
     if (playing) requestAnimationFrame(frame);
   }
   function play() {
-    if (tau >= N) tau = 0;
+    if (tau >= R) tau = 0;
     playing = true; last = null; playBtn.textContent = "Pause";
     requestAnimationFrame(frame);
   }
   function pause() { playing = false; playBtn.textContent = "Play"; }
   window.swarmReplay = {
-    period: 0, t: 0, robots: [], prey: [], draws: 0, periods: N, gamma: G,
+    period: 0, row: 0, t: 0, robots: [], prey: [], draws: 0, periods: N, gamma: G,
+    recordEvery: E, rows: R + 1,
     play: play, pause: pause,
     isPlaying: () => playing,
+    // seek(period, t): t into that period; with E > 1 the recorded row at or before period
+    // (t unused: no motion is drawn inside periods)
     seek: function (k, t) {
-      pause(); tau = k + (t || 0) / G; draw(k, t || 0); slider.value = String(k);
+      pause();
+      if (E > 1) { k = Math.min(R, Math.floor(k / E)); t = 0; }
+      tau = k + (t || 0) / G; draw(k, t || 0); slider.value = String(k);
     },
   };
   playBtn.addEventListener("click", () => (playing ? pause() : play()));
