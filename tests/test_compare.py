@@ -1,6 +1,7 @@
 """swarmhunt compare (issue 11): the statistics against scipy, and a tiny study's report."""
 
 import math
+import re
 
 import numpy as np
 import pandas as pd
@@ -76,3 +77,104 @@ def test_compare_tiny_study(tmp_path):
     assert "6.3 even ring with few robots (m = 3, 4): not measurable" in md and "| sec6-m4 | pursuit | 5 |" in md
     again = compare(spec, tmp_path, workers=0, trajectories=False)   # resumes: nothing to run
     assert again["study"].ran == 0 and again["study"].present == 20
+
+
+# --- the command line: swarmhunt compare -----------------------------------------------------
+
+TINY_TOML = """name = "tiny"
+scenarios = ["sec6-m3", "sec6-m4"]
+strategies = ["svf", "pursuit"]
+seeds = 3
+periods = 30
+stop_on_capture = false
+record = true
+"""
+FILES = ("comparison.md", "comparison.csv", "capture_box.png", "enclosure_box.png",
+         "success.png")
+
+
+def _cli(*args):
+    from typer.testing import CliRunner
+
+    from swarmhunt.cli.main import app
+
+    res = CliRunner().invoke(app, ["compare", *map(str, args)])
+    return res, " ".join(res.output.split())        # rich wraps long lines: join them
+
+
+@pytest.fixture(scope="module")
+def tiny_cli(tmp_path_factory):
+    """The command run once on a 12-episode study (2 cases × 2 strategies × 3 seeds)."""
+    d = tmp_path_factory.mktemp("compare-cli")
+    spec = d / "tiny.toml"
+    spec.write_text(TINY_TOML)
+    res, out = _cli("--study", spec, "--out", d / "out", "--workers", 0, "--no-trajectories")
+    return spec, d / "out", res, out
+
+
+def test_compare_command_writes_the_report(tiny_cli):
+    spec, out, res, text = tiny_cli
+    assert res.exit_code == 0, res.output
+    assert "12 episodes (0 already present, ran 12 in" in text
+    claims = re.findall(r"(6\.\d) .*?: not measurable", text)
+    assert claims == [f"6.{i}" for i in range(1, 8)]     # 7 claims; none has its cases here
+    for f in FILES:
+        assert f"wrote {out / f}" in text and (out / f).stat().st_size > 0, f
+    assert not (out / "trajectories.png").exists()        # --no-trajectories
+    t = pd.read_csv(out / "comparison.csv")
+    assert sorted(zip(t.case, t.strategy)) == [("sec6-m3", "pursuit"), ("sec6-m3", "svf"),
+                                               ("sec6-m4", "pursuit"), ("sec6-m4", "svf")]
+    assert (t.n == 3).all()
+    assert "| sec6-m4 | pursuit | 3 |" in (out / "comparison.md").read_text()
+    # Again, naming only the rival: svf is added, the spec is the same, nothing runs.
+    res, text = _cli("--study", spec, "--out", out, "--workers", 0, "--strategies", "pursuit",
+                     "--no-trajectories")
+    assert res.exit_code == 0, res.output
+    assert "12 episodes (12 already present, ran 0 in" in text
+
+
+def test_compare_command_seeds_and_strategies(tiny_cli, tmp_path):
+    spec = tiny_cli[0]
+    res, text = _cli("--study", spec, "--out", tmp_path / "o", "--workers", 0, "--seeds", 2,
+                     "--strategies", "pursuit", "--no-trajectories")
+    assert res.exit_code == 0, res.output
+    assert "8 episodes (0 already present, ran 8 in" in text
+    assert (pd.read_csv(tmp_path / "o" / "comparison.csv").n == 2).all()
+
+
+@pytest.mark.parametrize("args, change, wants", [
+    (["--strategies", "svf,teleport"], None,
+     ["strategies[1]: strategy.name = 'teleport': unknown strategy; allowed: svf"]),
+    (["--strategies", "pursuit:speed_fraction=2"], None,   # names only, no parameters
+     ["strategy.name = 'pursuit:speed_fraction=2': unknown strategy"]),
+    ([], ("seeds = 3", "seeds = -3"), ["tiny.toml: seeds = -3: a count must be >= 1"]),
+    ([], ("periods = 30", "periodz = 30"), ["tiny.toml", "periodz: unknown key; allowed: name"]),
+    ([], ("periods = 30", "periods = 0"), ["periods: Input should be greater than or equal to 1"]),
+    ([], ('"sec6-m4"', '"sec6-m5"'), ["scenarios[1]: no scenario 'sec6-m5': not a file"]),
+    (["--seeds", "0"], None, ["Invalid value for '--seeds'"]),
+])
+def test_compare_command_bad_input(tiny_cli, tmp_path, args, change, wants):
+    """Exit status 2, one message naming the field and the value, and nothing written."""
+    spec = tiny_cli[0]
+    if change is not None:
+        spec = tmp_path / "tiny.toml"
+        spec.write_text(TINY_TOML.replace(*change))
+    res, text = _cli("--study", spec, "--out", tmp_path / "o", "--workers", 0, *args)
+    assert res.exit_code == 2, res.output
+    for w in wants:
+        assert w in text, text
+    assert "Traceback" not in res.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_compare_command_unknown_study_and_changed_spec(tiny_cli, tmp_path):
+    res, text = _cli("--study", "no-such-study", "--out", tmp_path / "o")
+    assert res.exit_code == 2
+    assert "no study 'no-such-study': not a file, and not a built-in (built-ins: " in text
+    assert "paper-sec6" in text and not (tmp_path / "o").exists()
+    # A different seed count into the folder of an earlier run: refused, naming the change.
+    spec, out = tiny_cli[:2]
+    res, text = _cli("--study", spec, "--out", out, "--workers", 0, "--seeds", 4)
+    assert res.exit_code == 2
+    assert "holds a different study" in text and "spec.seeds: 3 → 4" in text
+    assert len(pd.read_parquet(out / "study" / "results")) == 12   # the old results kept
