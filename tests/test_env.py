@@ -248,3 +248,23 @@ def test_render_rgb_array():
     img = env.render()
     assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
     assert img.std() > 0                 # something was drawn
+
+
+def test_both_faces_render_the_same_frame():
+    """One render for the Gymnasium and the PettingZoo face: the same world, the same
+    pixels; None without render_mode; an error before reset()."""
+    par = parallel_env("paper-sim2", max_periods=3, render_mode="rgb_array")
+    gym = gym_env("paper-sim2", max_periods=3, render_mode="rgb_array")
+    with pytest.raises(RuntimeError, match="before reset"):
+        gym.render()
+    par.reset(seed=4)
+    gym.reset(seed=4)
+    for _ in range(2):
+        par.step({a: np.array([0.3, 0.5]) for a in par.agents})
+        gym.step(np.tile([0.3, 0.5], par.worlds.m))
+    a, b = par.render(), gym.render()
+    assert a.shape == b.shape and a.dtype == np.uint8 and a.std() > 0
+    np.testing.assert_array_equal(a, b)
+    par.reset(seed=5)
+    assert not np.array_equal(par.render(), a)        # another world, another frame
+    assert gym_env("paper-sim2", max_periods=3).render() is None

@@ -9,7 +9,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from .render import History, frame
+from .render import History, render_env
 from .spaces import obs_bounds
 from .worlds import REWARD_DOC, HuntWorlds
 
@@ -75,12 +75,7 @@ class HuntGymEnv(gymnasium.Env):
                     robot_contacts=int(w.n_robot[0].sum()) // 2,
                     obstacle_contacts=int(w.n_obstacle[0].sum()))
 
-    def render(self):
-        if self.render_mode is None:
-            return None
-        if self._history is None:
-            raise RuntimeError("render() before reset()")
-        return frame(self.worlds, self._history)
+    render = render_env
 
 
 def register() -> None:

@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from .render import History, frame
+from .render import History, render_env
 from .spaces import obs_bounds, state_bounds
 from .worlds import REWARD_DOC, HuntWorlds
 
@@ -130,12 +130,7 @@ class HuntParallelEnv(ParallelEnv):
         """The global state for centralised critics (see ``HuntWorlds.global_state``)."""
         return self.worlds.global_state()[0]
 
-    def render(self):
-        if self.render_mode is None:
-            return None
-        if self._history is None:
-            raise RuntimeError("render() before reset()")
-        return frame(self.worlds, self._history)
+    render = render_env
 
     def close(self):
         pass

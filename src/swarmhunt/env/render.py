@@ -4,6 +4,8 @@ matplotlib is imported here only, on the Agg canvas (headless)."""
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
 from ..engine.run import Run
@@ -38,6 +40,18 @@ class History:
         return Run(worlds.scenario, arrays, metrics)
 
 
+def render_env(env) -> Optional[np.ndarray]:
+    """``render()`` of both faces (:class:`~.gym.HuntGymEnv` and
+    :class:`~.parallel.HuntParallelEnv` each say ``render = render_env``): the current state
+    of the env's one world as an (H, W, 3) uint8 RGB frame; None without ``render_mode``;
+    RuntimeError before ``reset()``."""
+    if env.render_mode is None:
+        return None
+    if env._history is None:
+        raise RuntimeError("render() before reset()")
+    return frame(env.worlds, env._history)
+
+
 def frame(worlds, history: History, w: int = 0, dpi: int = 80) -> np.ndarray:
     """The current state of world w as an (H, W, 3) uint8 RGB image."""
     from ..viz.animate import _counter_text, _figure
@@ -51,6 +65,6 @@ def frame(worlds, history: History, w: int = 0, dpi: int = 80) -> np.ndarray:
     view.update(k, 0.0, states["robots"][k], states["prey"][k],
                 trails=[states["robots"][k0:k + 1, j, :2] for j in range(worlds.m)],
                 prey_trail=states["prey"][k0:k + 1], mode=history.mode[k])
-    counter.set_text(_counter_text(run, k, 0.0))
+    counter.set_text(_counter_text(run, k, 0.0, row=k, last=k))
     fig.canvas.draw()
     return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()

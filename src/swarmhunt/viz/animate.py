@@ -174,7 +174,7 @@ def _counter_text(run, k: int, t: float, row: int, last: int) -> str:
         line = (f"period {k:>{len(str(n))}d}/{n}  (time {k * gamma:.2f} T)\n"
                 f"recorded every {every} periods, one frame each")
     more = []
-    if row < run.arrays["prey_mode"].shape[0]:
+    if row < run.arrays["plan"].shape[0]:            # a period row: its prey mode
         more.append(f"prey: {PREY_MODE_NAMES[int(run.arrays['prey_mode'][row])]}")
     cap = run.metrics.get("capture_period")
     if cap is not None and (k >= cap or k == last):
