@@ -336,9 +336,7 @@ def test_paper_sim2_figures_draw_the_obstacles():
 def test_thinned_snapshots_and_ring_draw_obstacles_at_the_true_period():
     """record_every = 10: snapshot row 3 is period 30, so the moving cross is drawn where it
     is at 30 Γ (it was drawn at 3 Γ, the row's index), in the snapshots and the ring panel."""
-    from swarmhunt.viz.plotting import (
-        obstacle_moves, obstacle_parts, plot_ring_quality, plot_snapshots,
-    )
+    from swarmhunt.viz.plotting import obstacle_moves, obstacle_parts
 
     r = swarmhunt.simulate("paper-sim2", periods=60, stop_on_capture=False, record_every=10)
     gamma = r.scenario.control_period
