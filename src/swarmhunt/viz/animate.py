@@ -172,7 +172,7 @@ def _counter_text(run, k: int, t: float, row: int, last: int) -> str:
         line = f"period {k:>{len(str(n))}d}/{n}  t = {t:.2f} T  (time {k * gamma + t:.2f} T)"
     else:
         line = (f"period {k:>{len(str(n))}d}/{n}  (time {k * gamma:.2f} T)\n"
-                f"recorded every {every} periods, one frame each")
+                f"recorded every {every} periods")
     more = []
     if row < run.arrays["plan"].shape[0]:            # a period row: its prey mode
         more.append(f"prey: {PREY_MODE_NAMES[int(run.arrays['prey_mode'][row])]}")
