@@ -11,7 +11,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import literally, njit, prange
+from numba import literally, njit, prange, types
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 from ..model.barriers import (
     BARRIER_NONE, BARRIER_ROBOT, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, MODE_VANISHED, N_FB,
@@ -137,6 +139,27 @@ class World:
 def new_record(m, periods, faults=False):
     """Records of one world (a batch of one): see :func:`~.state.new_records`."""
     return new_records(m, periods, 1, faults)
+
+
+@intrinsic
+def _borrow(typingctx, a):
+    """A view of array ``a`` that carries no reference count (a NULL meminfo), as the arrays
+    a parallel loop's worker receives: passing it to a compiled function, slicing it or
+    dropping it updates no count. Each array argument otherwise costs two atomic count
+    updates per call, which made the serial path ~1.3× slower than the prange one
+    (docs/performance.md). Only for arrays that outlive every use of the view: the bundles'
+    arrays, which the caller holds for the whole call."""
+    if not isinstance(a, types.Array):
+        return None
+
+    def codegen(context, builder, sig, args):
+        src = make_array(sig.args[0])(context, builder, value=args[0])
+        out = make_array(sig.return_type)(context, builder)
+        populate_array(out, data=src.data, shape=src.shape, strides=src.strides,
+                       itemsize=src.itemsize, meminfo=None)
+        return out._getvalue()
+
+    return a(a), codegen
 
 
 @njit(cache=True)
@@ -354,12 +377,18 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
     before deciding, so calling again from the returned period repeats nothing but that
     state's (pure) sensing. Returns the period counter reached.
     """
-    pose, fb, prey, rng, clock = st.pose[w], st.fb[w], st.prey[w], st.rng[w], st.clock[w]
-    minima, contacts, pts, obs_near = st.minima[w], st.contacts[w], st.pts[w], st.obs_near[w]
-    mem, act, frng, held = st.mem[w], st.act[w], st.frng[w], st.held[w]
-    P, S, sid, F = cfg.P[w], cfg.S[w], cfg.sid[w], cfg.F[w]
-    geo = (g.verts, g.part_start, g.part_closed, g.obs_part_start, g.motion)
-    obs_bound, pts_kind, obs_kind, pts_obs = g.obs_bound, g.pts_kind, g.obs_kind, g.pts_obs
+    # the world's arrays as borrowed views (_borrow): the caller holds the bundles
+    pose, fb, prey = _borrow(st.pose[w]), _borrow(st.fb[w]), _borrow(st.prey[w])
+    rng, clock, minima = _borrow(st.rng[w]), _borrow(st.clock[w]), _borrow(st.minima[w])
+    contacts, pts, obs_near = _borrow(st.contacts[w]), _borrow(st.pts[w]), _borrow(st.obs_near[w])
+    mem, act, frng, held = _borrow(st.mem[w]), _borrow(st.act[w]), _borrow(st.frng[w]), \
+        _borrow(st.held[w])
+    P, S, F, sid = _borrow(cfg.P[w]), _borrow(cfg.S[w]), _borrow(cfg.F[w]), cfg.sid[w]
+    loss_at, loss_mode = _borrow(cfg.loss_at[w]), _borrow(cfg.loss_mode[w])
+    geo = (_borrow(g.verts), _borrow(g.part_start), _borrow(g.part_closed),
+           _borrow(g.obs_part_start), _borrow(g.motion))
+    obs_bound, pts_kind, obs_kind = _borrow(g.obs_bound), _borrow(g.pts_kind), _borrow(g.obs_kind)
+    pts_obs, pts_body = _borrow(g.pts_obs), _borrow(g.pts_body)
     ri = np.int64(w) * np.int64(ctl.record)   # this world's records (a dummy row when off)
     k_stop, rec_every = ctl.k_stop, ctl.rec_every
     m = pose.shape[0]
@@ -400,9 +429,9 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
         row = k // rec_every if ctl.record and k % rec_every == 0 else -1
         t0 = k * gamma                       # exact time of this period's start
         if faults is not None:
-            any_gone = _lose_robots(k, fb, cfg.loss_at[w], cfg.loss_mode[w], gone)
+            any_gone = _lose_robots(k, fb, loss_at, loss_mode, gone)
         if obstacles is not None and n_obs > 0:
-            _obstacles_at(t0, pts, g.pts_body, g.pts_obs, geo, prey, obs_near)
+            _obstacles_at(t0, pts, pts_body, pts_obs, geo, prey, obs_near)
         tx, ty = prey[PREY_X], prey[PREY_Y]
         done = True
         n_active = 0                         # robots taking part in the termination test
