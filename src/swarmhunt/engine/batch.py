@@ -15,7 +15,7 @@ import numpy as np
 
 from .loop import (
     CLK_CAPTURE, CLK_CONTACTS, CLK_PERIOD, control, run_batch_parallel, run_batch_serial, step,
-    switches,
+    call_kernel, switches,
 )
 from .state import STATE_RECORDS, Config, WorldState, new_records, stack
 from .metrics import RECORDED_METRICS
@@ -200,9 +200,9 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     try:
         while k < total:
             k = min(k + BATCH_CHUNK, total)
-            kernel(st, worlds[0].geometry, cfg, rec,
-                   control(k, stop_on_capture, disable, record, record_every, any_faults),
-                   *sw)
+            call_kernel(kernel, st, worlds[0].geometry, cfg, rec,
+                        control(k, stop_on_capture, disable, record, record_every, any_faults),
+                        *sw)
             if progress:
                 progress(k, total)
             if stop_on_capture and np.all(st.clock[:, CLK_CAPTURE] >= 0):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import literally, njit, prange, types
+from numba import literally, njit, prange, typeof, types
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
@@ -613,16 +613,30 @@ def switches(sid, n_obstacles, faults):
     return kind, (True if n_obstacles > 0 else None), (True if faults else None)
 
 
+def call_kernel(kernel, st, g, cfg, rec, ctl, kind, obstacles, faults):
+    """``kernel(st, g, cfg, rec, ctl, kind, obstacles, faults)`` (run_batch_serial or
+    run_batch_parallel), straight to its compiled entry point once it exists: calling the
+    dispatcher with a plain int for the literal ``kind`` makes Numba retype the call every time
+    (``literally``'s retry, about 10 ms a call)."""
+    args = (st, g, cfg, rec, ctl, kind, obstacles, faults)
+    sig = tuple(typeof(a) for a in args[:5]) + (types.literal(kind), typeof(obstacles),
+                                                 typeof(faults))
+    compiled = kernel.overloads.get(sig)
+    if compiled is None:
+        return kernel(*args)         # compile or load from the cache (the retry happens once)
+    return compiled.entry_point(*args)
+
+
 def step(world: World, k_stop: int, stop_on_capture: bool, rec: Records | None,
          disable_on_contact: bool = False, rec_every: int = 1) -> int:
     """Run ``world`` up to period ``k_stop`` (or capture); fill ``rec`` (one world's
     :data:`~.state.Records`, see :func:`new_record`) if given, one row every ``rec_every``
     periods. Returns the period counter reached."""
-    run_batch_serial(world.state, world.geometry, world.config,
-                     _EMPTY_RECORD if rec is None else rec,
-                     control(k_stop, stop_on_capture, disable_on_contact, rec is not None,
-                             rec_every, world.has_faults),
-                     *switches(world.config.sid, world.obstacles.count, world.has_faults))
+    call_kernel(run_batch_serial, world.state, world.geometry, world.config,
+                _EMPTY_RECORD if rec is None else rec,
+                control(k_stop, stop_on_capture, disable_on_contact, rec is not None,
+                        rec_every, world.has_faults),
+                *switches(world.config.sid, world.obstacles.count, world.has_faults))
     return int(world.clock[CLK_PERIOD])
 
 
