@@ -8,3 +8,7 @@ import os
 import tempfile
 
 os.environ.setdefault("NUMBA_CACHE_DIR", tempfile.mkdtemp(prefix="swarmhunt-numba-"))
+# One general kernel for the whole suite instead of one per (strategy, obstacles, faults,
+# grid) combination (engine.loop.switches); tests/test_kernel_switches.py checks that the
+# specialised kernels give the same runs bit for bit.
+os.environ.setdefault("SWARMHUNT_KERNELS", "general")

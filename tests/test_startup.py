@@ -69,8 +69,9 @@ def test_cold_means_no_kernel_for_this_runs_switches(tmp_path, monkeypatch):
     warm for paper-sim1."""
     from swarmhunt.engine import loop
 
+    monkeypatch.delenv("SWARMHUNT_KERNELS", raising=False)     # the specialised kernels
     cache_file = loop.run_batch_serial._cache._cache_file
-    sig = "(WorldState(...), Control(...), {}, none, none)"
+    sig = "(WorldState(...), Control(...), {}, none, none, none)"
     monkeypatch.setattr(cache_file, "_load_index",
                         lambda: {(sig.format("Literal[int](1)"), (), ""): "x"})
     res = runner.invoke(app, ["run", "paper-sim1", "--periods", "2", "--no-plots",

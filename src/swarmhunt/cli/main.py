@@ -84,9 +84,9 @@ def _compile_if_cold(sc) -> None:
     except AttributeError:           # caching off (NUMBA_DISABLE_JIT, a numba without it)
         return
     w = make_world(sc, sc.seed)
-    kind, obstacles, faults = loop.switches(w.config.sid, w.obstacles.count, w.has_faults)
+    kind, *flags = loop.world_switches(w, w.has_faults)
     want = ", ".join([f"Literal[int]({kind})"] + ["none" if v is None else "bool"
-                                                   for v in (obstacles, faults)]) + ")"
+                                                   for v in flags]) + ")"
     try:
         if any(str(key[0]).endswith(want) for key in cache_file._load_index()):
             return

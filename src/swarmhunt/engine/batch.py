@@ -193,7 +193,8 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     any_faults = any(w.has_faults for w in worlds)
     rec = new_records(m, rows, W, any_faults) if record else new_records(0, 0)
     kernel = run_batch_parallel if parallel else run_batch_serial
-    sw = switches(cfg.sid, worlds[0].obstacles.count, any_faults)
+    sw = switches(cfg.sid, worlds[0].obstacles.count, any_faults,
+                  m + len(worlds[0].geometry.pts_body))
     disable = base.on_collision == "disable"
     k, interrupted = 0, False
     progress, close_bar = _progress_bar(progress, f"{base.name}: {W} worlds", total)

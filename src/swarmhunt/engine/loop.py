@@ -9,6 +9,7 @@ See ``docs/architecture.md`` for the state layout and how batches of worlds reus
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from numba import literally, njit, prange, typeof, types
@@ -192,12 +193,13 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
 
 @njit(cache=True)
 def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin, use_grid,
-                         grid, cell_start, items, cand, contacts, clock, k, t_contact, trav,
-                         hcs, gone, any_gone):
+                         grid_code, grid, cell_start, items, cand, contacts, clock, k,
+                         t_contact, trav, hcs, gone, any_gone):
     """Exact minimum robot-robot distance over the period from the plans (eqs 12-16), and
     every robot-robot contact (centres closer than 2·radius). Pairs that cannot come closer
     than the best so far are skipped; with the grid only nearby pairs are visited. Robots
-    that are gone (``gone``, a vanish fault) take no part."""
+    that are gone (``gone``, a vanish fault) take no part. ``grid_code`` None: the grid
+    code is not compiled in (``use_grid`` is then False)."""
     m = pose.shape[0]
     best = math.inf
     s_max = 0.0
@@ -207,7 +209,7 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
         hcs[i, 0] = math.cos(pose[i, 2] + plan[i, 0])
         hcs[i, 1] = math.sin(pose[i, 2] + plan[i, 0])
     reach = math.inf
-    if use_grid:                     # an upper bound on the minimum: any start distance
+    if grid_code is not None and use_grid:   # an upper bound on the minimum: any start distance
         ub = math.inf
         if m >= 2 and not any_gone:
             ub = math.sqrt((pose[0, 0] - pose[1, 0]) ** 2 + (pose[0, 1] - pose[1, 1]) ** 2)
@@ -219,15 +221,13 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
     for i in range(m):
         si = trav[i]
         n = m - i - 1
-        if use_grid:
+        use_i_grid = False
+        if grid_code is not None and use_grid:
             n = robots_near(i, reach, pose, grid, cell_start, items, cand)
             if n > cand.shape[0]:
-                use_i_grid = False
                 n = m - i - 1
             else:
                 use_i_grid = True
-        else:
-            use_i_grid = False
         for q in range(n):
             j = cand[q] if use_i_grid else i + 1 + q
             if any_gone and (gone[i] != 0 or gone[j] != 0):
@@ -362,14 +362,17 @@ def _actuate(plan_j, F, frng, gamma, w_m, w_am, frow):
 
 
 @njit(cache=True, error_model="numpy")
-def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
+def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     """Step world ``w`` of the bundles from its current period until ``ctl.k_stop`` or
     capture (Fig 4); every strategy takes the same path and differs in ``decide`` only.
 
-    Three compile-time switches (see :func:`switches`) let Numba compile only what a run
+    Four compile-time switches (see :func:`switches`) let Numba compile only what a run
     needs: ``kind``, a literal int, the strategy id of every world (its ``decide`` alone is
     compiled) or ``MIXED`` (each world's ``cfg.sid`` picks, every strategy compiled);
-    ``obstacles`` and ``faults``, None when no world has any (their code is pruned) or True.
+    ``obstacles`` and ``faults``, None when no world has any (their code is pruned) or True
+    (the code then runs as the run-time data say: obstacles present, ``ctl.faults``);
+    ``grid_on``, None when the worlds are too small for the neighbour grid (its code is pruned)
+    or True (the grid is then used when the world reaches ``GRID_MIN_OBJECTS`` objects).
     The results do not depend on the switches, only the compiled code does.
 
     Records state k and period k in row k // rec_every of the world's records when
@@ -403,6 +406,8 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
     hcs = np.empty((m, 2))
     prey_dist = np.empty(N_SAMPLES + 1)
     use_grid = n_all >= GRID_MIN_OBJECTS
+    if grid_on is None:                  # (the caller says no world here reaches it)
+        use_grid = False
     g_n = n_all if use_grid else 0
     cell_start = np.empty(4 * g_n + 17, dtype=np.int64)
     items = np.empty(g_n, dtype=np.int64)
@@ -412,7 +417,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
     tgt = np.empty((m, 2))               # each robot's target position as it perceives it
     vh = np.empty((m, 2))                # and its velocity v_h (eq 14)
     nf = 0                               # perceived copies, used only with faults
-    if faults is not None:
+    if faults is not None and ctl.faults:
         nf = m
     pterms, pnd = np.empty((nf, N_TERMS)), np.empty((nf, 2))
     pnbr, frows = np.empty((nf, 2), dtype=np.int64), np.zeros((nf, 7))
@@ -428,19 +433,19 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
         k = clock[CLK_PERIOD]
         row = k // rec_every if ctl.record and k % rec_every == 0 else -1
         t0 = k * gamma                       # exact time of this period's start
-        if faults is not None:
+        if faults is not None and ctl.faults:
             any_gone = _lose_robots(k, fb, loss_at, loss_mode, gone)
         if obstacles is not None and n_obs > 0:
             _obstacles_at(t0, pts, pts_body, pts_obs, geo, prey, obs_near)
         tx, ty = prey[PREY_X], prey[PREY_Y]
         done = True
         n_active = 0                         # robots taking part in the termination test
-        if faults is not None:
+        if faults is not None and ctl.faults:
             grid = sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of,
-                             cell_xy, nbr, nbr_dist, gone, any_gone)
+                             cell_xy, nbr, nbr_dist, gone, any_gone, grid_on)
         else:                                # (no robot can be gone: the sensing without)
             grid = sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of,
-                             cell_xy, nbr, nbr_dist, None, False)
+                             cell_xy, nbr, nbr_dist, None, False, grid_on)
         for j in range(m):
             t = svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, k, P)
             for c in range(N_TERMS):
@@ -474,7 +479,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
             return k
         # --- decide ---------------------------------------------------------------------
         seen = pose                          # the robots the prey senses: those still there
-        if faults is not None:
+        if faults is not None and ctl.faults:
             if any_gone:
                 seen = pose[gone == 0]
         mode = prey_decide(prey, seen, obs_near, obs_kind, P, rng)
@@ -487,7 +492,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
             tgt[j, 0], tgt[j, 1] = tx, ty
             vh[j, 0], vh[j, 1] = vhx, vhy
         s_nbr, s_nd, s_terms = nbr, nbr_dist, terms   # what the robots decide on
-        if faults is not None:               # what each robot perceives (world.faults)
+        if faults is not None and ctl.faults:   # what each robot perceives (world.faults)
             for j in range(m):               # (inert robots keep the true rows)
                 for c in range(N_TERMS):
                     pterms[j, c] = terms[j, c]
@@ -518,12 +523,12 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
             p = plan_period(pose[j, 2], math.atan2(vy, vx), math.sqrt(vx * vx + vy * vy),
                             gamma, w_m, w_am, P[P_ROBOT_MAX_SPEED], a_m, P[P_ZERO_SPEED])
             plan[j, 0], plan[j, 1], plan[j, 2] = p
-            if faults is not None:
+            if faults is not None and ctl.faults:
                 _actuate(plan[j], F, frng, gamma, w_m, w_am, frows[j])
         # --- exact minimum robot-robot distance over the period, robot contacts ------------
         best = _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
-                                    use_grid, grid, cell_start, items, cand, contacts, clock,
-                                    k, t_contact, trav, hcs, gone, any_gone)
+                                    use_grid, grid_on, grid, cell_start, items, cand, contacts,
+                                    clock, k, t_contact, trav, hcs, gone, any_gone)
         if best < minima[MIN_ROBOT_ROBOT]:
             minima[MIN_ROBOT_ROBOT] = best
         # --- clearances to the exact obstacle geometry, obstacle contacts ----------------
@@ -566,7 +571,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
                 rec.control_mode[ri, row, j] = fb[j, FB_MODE]
                 for c in range(4):
                     rec.plan[ri, row, j, c] = plan[j, c]
-                if faults is not None:
+                if faults is not None and ctl.faults:
                     for c in range(7):
                         rec.fault_applied[ri, row, j, c] = frows[j, c] if fb[j, FB_DISABLED] \
                             == 0 else math.nan
@@ -580,19 +585,19 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults):
 
 
 @njit(cache=True, parallel=True)
-def run_batch_parallel(st, g, cfg, rec, ctl, kind, obstacles, faults):
+def run_batch_parallel(st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     """Step every world of the bundles, worlds spread over all cores (``numba.prange``);
-    ``kind``, ``obstacles``, ``faults``: see :func:`run_world` and :func:`switches`."""
+    ``kind``, ``obstacles``, ``faults``, ``grid_on``: see :func:`run_world`, :func:`switches`."""
     for w in prange(st.pose.shape[0]):
-        run_world(w, st, g, cfg, rec, ctl, literally(kind), obstacles, faults)
+        run_world(w, st, g, cfg, rec, ctl, literally(kind), obstacles, faults, grid_on)
 
 
 @njit(cache=True, error_model="numpy")
-def run_batch_serial(st, g, cfg, rec, ctl, kind, obstacles, faults):
+def run_batch_serial(st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     """Step every world of the bundles on one core (a single run is a batch of one). (Two
     functions, not one body compiled twice: Numba's cache keys its entries by function.)"""
     for w in range(st.pose.shape[0]):
-        run_world(w, st, g, cfg, rec, ctl, literally(kind), obstacles, faults)
+        run_world(w, st, g, cfg, rec, ctl, literally(kind), obstacles, faults, grid_on)
 
 
 def control(k_stop, stop_on_capture, disable_on_contact=False, record=False, rec_every=1,
@@ -602,25 +607,44 @@ def control(k_stop, stop_on_capture, disable_on_contact=False, record=False, rec
                    int(rec_every), bool(faults))
 
 
-def switches(sid, n_obstacles, faults):
+def switches(sid, n_obstacles, faults, n_objects):
     """The compile-time switches of :func:`run_world` for worlds whose strategy ids are
     ``sid`` (an int array), with ``n_obstacles`` obstacles, ``faults`` whether any world has
-    faults: (the common strategy id or MIXED, True or None, True or None). Each distinct
-    triple is its own compiled kernel (cached on disk like the others), so a first run
-    compiles only its strategy and only the obstacle and fault code it uses."""
+    faults, ``n_objects`` robots + obstacle boundary points per world: (the common strategy
+    id or MIXED, then True or None for obstacles, faults and the neighbour grid). Each
+    distinct combination is its own compiled kernel (cached on disk like the others), so a
+    first run compiles only its strategy and only the obstacle, fault and grid code it
+    uses. With the environment variable ``SWARMHUNT_KERNELS=general`` every call uses the
+    one general kernel instead (compiled once, about twice as long; for sessions that run
+    many kinds of worlds, such as the test suite); results are the same bit for bit."""
+    if os.environ.get("SWARMHUNT_KERNELS", "") == "general":
+        return GENERAL
     ids = np.unique(np.asarray(sid))
     kind = int(ids[0]) if len(ids) == 1 else MIXED
-    return kind, (True if n_obstacles > 0 else None), (True if faults else None)
+    return (kind, (True if n_obstacles > 0 else None), (True if faults else None),
+            (True if n_objects >= GRID_MIN_OBJECTS else None))
 
 
-def call_kernel(kernel, st, g, cfg, rec, ctl, kind, obstacles, faults):
-    """``kernel(st, g, cfg, rec, ctl, kind, obstacles, faults)`` (run_batch_serial or
+# The one kernel that runs anything (every strategy, obstacle, fault and grid code compiled
+# in): what switches() returns when SWARMHUNT_KERNELS=general, and what the RL environment uses.
+GENERAL = (MIXED, True, True, True)
+
+
+def world_switches(world, faults):
+    """:func:`switches` of the worlds that share ``world``'s geometry and strategy ids (its
+    ``config.sid`` may be a stacked batch's)."""
+    return switches(world.config.sid, world.obstacles.count, faults,
+                    world.state.pose.shape[1] + world.geometry.pts_body.shape[0])
+
+
+def call_kernel(kernel, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
+    """``kernel(st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on)`` (run_batch_serial or
     run_batch_parallel), straight to its compiled entry point once it exists: calling the
     dispatcher with a plain int for the literal ``kind`` makes Numba retype the call every time
     (``literally``'s retry, about 10 ms a call)."""
-    args = (st, g, cfg, rec, ctl, kind, obstacles, faults)
-    sig = tuple(typeof(a) for a in args[:5]) + (types.literal(kind), typeof(obstacles),
-                                                 typeof(faults))
+    args = (st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on)
+    sig = tuple(typeof(a) for a in args[:5]) + (types.literal(kind),) + tuple(
+        typeof(a) for a in args[6:])
     compiled = kernel.overloads.get(sig)
     if compiled is None:
         return kernel(*args)         # compile or load from the cache (the retry happens once)
@@ -636,7 +660,7 @@ def step(world: World, k_stop: int, stop_on_capture: bool, rec: Records | None,
                 _EMPTY_RECORD if rec is None else rec,
                 control(k_stop, stop_on_capture, disable_on_contact, rec is not None,
                         rec_every, world.has_faults),
-                *switches(world.config.sid, world.obstacles.count, world.has_faults))
+                *world_switches(world, world.has_faults))
     return int(world.clock[CLK_PERIOD])
 
 

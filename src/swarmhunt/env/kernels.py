@@ -19,8 +19,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..engine.loop import run_world
-from ..strategies.dispatch import MIXED
+from ..engine.loop import GENERAL, run_world
 from ..engine.state import (
     C_OTHER, C_OTHER_KIND, C_ROBOT, CLK_CAPTURE, CLK_CONTACTS, CLK_PERIOD, CONTACT_OBSTACLE,
     CONTACT_ROBOT, Control,
@@ -198,7 +197,7 @@ def step_world(w, st, g, cfg, rec, ctl0, actions, frame, last_act, with_last, we
     before = st.clock[w, CLK_CAPTURE] >= 0
     run_world(w, st, g, cfg, rec, Control(k + 1, ctl0.stop_on_capture, ctl0.disable_on_contact,
                                           ctl0.record, ctl0.rec_every, ctl0.faults),
-              MIXED, True, True)
+              *GENERAL)
     _contacts(w, st, n_robot, n_obstacle)
     observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacing)
     c_r = cfg.P[w, P_HUNTING_RADIUS]
@@ -225,7 +224,7 @@ def sense_world(w, st, g, cfg, rec, ctl0, last_act, with_last, obs, frame, radia
     k = st.clock[w, CLK_PERIOD]
     run_world(w, st, g, cfg, rec, Control(k, ctl0.stop_on_capture, ctl0.disable_on_contact,
                                           ctl0.record, ctl0.rec_every, ctl0.faults),
-              MIXED, True, True)
+              *GENERAL)
     observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacing)
 
 

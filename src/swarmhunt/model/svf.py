@@ -106,7 +106,7 @@ def svf_terms_at(j, xj, yj, thj, ia, ka, ax, ay, da, ib, kb, bx, by, db, tx, ty,
 
 # Columns of the per-robot terms row that :func:`svf_terms` fills once per period.
 T_YX, T_YY, T_DIST, T_FT, T_FAB, T_SIGA, T_SIGB, T_NAX, T_NAY, T_DAB = range(10)
-N_TERMS = 10   # (terms_row spells out the 10 columns)
+N_TERMS = 10   # (terms_row and robot_decide spell out the 10 columns)
 
 
 @njit(cache=True)
@@ -123,8 +123,9 @@ def robot_decide(j, fb, terms, nbr, nbr_dist, pts_obs, vhx, vhy, P):
     m = nbr.shape[0]
     ia = nbr[j, 0]
     barrier = BARRIER_ROBOT if ia < m else pts_obs[ia - m]
-    return robot_decide_at(j, fb, terms, ia, nbr_dist[j, 0], nbr_dist[j, 1], barrier, vhx,
-                           vhy, P)
+    t = (terms[0], terms[1], terms[2], terms[3], terms[4], terms[5], terms[6], terms[7],
+         terms[8], terms[9])               # a tuple, as the engine passes: one compilation
+    return robot_decide_at(j, fb, t, ia, nbr_dist[j, 0], nbr_dist[j, 1], barrier, vhx, vhy, P)
 
 
 @njit(cache=True)
