@@ -54,7 +54,7 @@ def test_cold_cache_says_it_compiles_then_runs(tmp_path, monkeypatch):
     res = runner.invoke(app, ["run", "paper-sim1", "--periods", "2", "--no-plots",
                               "--out", str(tmp_path / "r")])
     assert res.exit_code == 0, res.output
-    assert "compiling the simulation kernels, once, about 30 s" in res.output
+    assert "compiling the simulation kernels, once, about 15 s" in res.output
     assert "capture_period" in res.output
     # a warm cache says nothing
     monkeypatch.undo()

@@ -72,7 +72,7 @@ def _compile_if_cold(sc) -> None:
     kernel a single run calls) has no entry for this run's compile-time switches (its strategy,
     obstacles or not, faults or not: ``engine.loop.switches``); the index is a small file, no
     kernel is loaded. The estimate is the last cold compile's measured time on this machine
-    (30 s before the first)."""
+    (15 s before the first)."""
     import time
 
     from ..engine import loop
@@ -96,7 +96,7 @@ def _compile_if_cold(sc) -> None:
     try:
         guess = float(note.read_text())
     except (OSError, ValueError):
-        guess = 30.0
+        guess = 15.0
     console.print(f"compiling the simulation kernels, once, about {guess:.0f} s (later runs "
                   "start at once)", highlight=False)
     t0 = time.perf_counter()
