@@ -28,6 +28,18 @@ def body_to_world(bx, by, motion, o, t):
 
 
 @njit(cache=True)
+def body_frame(motion, o, t):
+    """Obstacle o's frame at time t: pivot (x, y) and cos, sin of its angle. A body point b is
+    then at (x + c·bx - s·by, y + s·bx + c·by), the same numbers as ``body_to_world`` (one
+    cos/sin for all of an obstacle's vertices; none for a static one)."""
+    a = motion[o, M_OMEGA] * t
+    c, s = 1.0, a                          # cos(±0) = 1, sin(±0) = ±0
+    if a != 0.0:
+        c, s = math.cos(a), math.sin(a)
+    return motion[o, M_PX] + motion[o, M_VX] * t, motion[o, M_PY] + motion[o, M_VY] * t, c, s
+
+
+@njit(cache=True)
 def point_segment_distance(px, py, ax, ay, bx, by):
     """Distance (L) from point p to segment ab, and the nearest point (x, y) on ab."""
     dx, dy = bx - ax, by - ay
@@ -79,24 +91,20 @@ def segment_segment_distance(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 @njit(cache=True)
-def part_vertex(verts, motion, o, i, t):
-    """World position at time t of body vertex i of obstacle o."""
-    return body_to_world(verts[i, 0], verts[i, 1], motion, o, t)
-
-
-@njit(cache=True)
 def part_distance(px, py, verts, start, stop, closed, motion, o, t):
     """Distance (L) from p to one part at time t, and the nearest point; negative distance
     (minus the distance to the boundary) when p is inside a closed part (polygon)."""
-    ax, ay = part_vertex(verts, motion, o, start, t)
+    ox, oy, c, s = body_frame(motion, o, t)
+    ax, ay = ox + c * verts[start, 0] - s * verts[start, 1], \
+        oy + s * verts[start, 0] + c * verts[start, 1]
     best, qx, qy = math.sqrt((px - ax) ** 2 + (py - ay) ** 2), ax, ay
     inside = False
     n = stop - start
     last = stop if closed and n >= 3 else stop - 1
     for i in range(start, last):
         j = i + 1 if i + 1 < stop else start
-        ax, ay = part_vertex(verts, motion, o, i, t)
-        bx, by = part_vertex(verts, motion, o, j, t)
+        ax, ay = ox + c * verts[i, 0] - s * verts[i, 1], oy + s * verts[i, 0] + c * verts[i, 1]
+        bx, by = ox + c * verts[j, 0] - s * verts[j, 1], oy + s * verts[j, 0] + c * verts[j, 1]
         d, x, y = point_segment_distance(px, py, ax, ay, bx, by)
         if d < best:
             best, qx, qy = d, x, y
@@ -127,20 +135,24 @@ def path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start, part_cl
     """Exact minimum signed clearance (L) between the straight path x0y0→x1y1 and a static
     obstacle: segment-to-edge distances, negative if an end point lies inside a polygon."""
     best = math.inf
+    ox, oy, c, s = body_frame(motion, o, 0.0)
     for q in range(obs_part_start[o], obs_part_start[o + 1]):
         start, stop = part_start[q], part_start[q + 1]
         closed = part_closed[q] != 0
         n = stop - start
         if n == 1:
-            ax, ay = part_vertex(verts, motion, o, start, 0.0)
+            ax = ox + c * verts[start, 0] - s * verts[start, 1]
+            ay = oy + s * verts[start, 0] + c * verts[start, 1]
             d = point_segment_distance(ax, ay, x0, y0, x1, y1)[0]
             best = min(best, d)
             continue
         last = stop if closed and n >= 3 else stop - 1
         for i in range(start, last):
             j = i + 1 if i + 1 < stop else start
-            ax, ay = part_vertex(verts, motion, o, i, 0.0)
-            bx, by = part_vertex(verts, motion, o, j, 0.0)
+            ax = ox + c * verts[i, 0] - s * verts[i, 1]
+            ay = oy + s * verts[i, 0] + c * verts[i, 1]
+            bx = ox + c * verts[j, 0] - s * verts[j, 1]
+            by = oy + s * verts[j, 0] + c * verts[j, 1]
             best = min(best, segment_segment_distance(x0, y0, x1, y1, ax, ay, bx, by))
         if closed:
             for px, py in ((x0, y0), (x1, y1)):
