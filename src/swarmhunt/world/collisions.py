@@ -2,11 +2,30 @@
 
 Robot against a static obstacle: the robot's path in a period is the straight segment from
 its start to its end point (it turns on the spot, then translates), so the minimum distance is
-the exact segment-to-edge distance (``geometry.path_obstacle_clearance_static``). Robot against
-a moving obstacle: the distance at any instant is exact (closed-form poses, exact motion); its
-minimum over the period is found from ``N_SAMPLES`` + 1 instants refined by golden-section
-search around the best one. Contact times are found by bisection on the exact distance.
-Clearance is the distance from the body's centre to the geometry minus the body radius.
+the exact segment-to-edge distance (``geometry.path_obstacle_clearance_static``); a contact's
+time is found by bisection on the exact distance.
+
+Robot against a moving obstacle (eqs 12-13 for the robot, rigid motion for the obstacle):
+a bracketed search with a guarantee, edge by edge (``_edge_min``). Seen from the obstacle's
+body frame the robot's centre follows q(t) and every edge is fixed; the distance f(t) to one
+edge is a convex function of q, so with M ≥ |q''| (robot acceleration a_m while it speeds
+up, the frame's turning terms 2|ω|(|r'| + |v|) + ω²|q|; ``_edge_phases``) and the exact
+derivative f'(s) = (q - n)·q'/f, f(t) ≥ f(s) + f'(s)(t - s) - M/2 (t - s)² on each phase of
+the motion. Intervals of the period whose lower bound from both ends leaves nothing below the
+best distance known (of this or any other obstacle), and nothing below contact, are dropped;
+the others are split (at the bound's minimiser, within the middle half). The distance
+returned is an exact distance at some instant, so never below the true minimum, and above it
+by at most max(TOL_ABS, TOL_REL · clearance): **1e-9 L at and below contact (clearance ≤
+1e-3 L), 1e-6 of the clearance above**; an edge farther than the best known is left after its
+first bound. A contact's time is the first instant the distance is below the contact distance
+(``_edge_first_below``: intervals visited in time order, dropped by the same bound, bisected
+down to Γ/(N_SAMPLES·2^BISECT_ITERS), the resolution of the former sampled search), so a
+contact is found whenever the true minimum is below contact by more than 1e-9 L, at its first
+instant. The bound holds for the unsigned distance; a robot whose centre is inside a moving
+polygon at the period start, or reaches one's boundary, falls back to the sampled search of
+the signed distance (``_min_over_period``: N_SAMPLES + 1 instants, golden-section around the
+best; ``_first_below``): a deep contact, rare, and then without the guarantee. Clearance is
+the distance from the body's centre to the geometry minus the body radius.
 """
 
 from __future__ import annotations
@@ -16,15 +35,27 @@ import math
 import numpy as np
 from numba import njit
 
+from ..model.motion import pose_at, travel
 from .geometry import (
-    M_OMEGA, M_VX, M_VY, body_to_world, obstacle_distance, path_obstacle_clearance_static,
+    M_OMEGA,
+    M_PX,
+    M_PY,
+    M_VX,
+    M_VY,
+    body_frame,
+    obstacle_distance,
+    path_obstacle_clearance_static,
 )
-from ..model.motion import pose_at
 
 N_SAMPLES = 16
 GOLDEN_ITERS = 40
 BISECT_ITERS = 40
 INV_PHI = (math.sqrt(5.0) - 1.0) / 2.0
+TOL_ABS = 1e-9      # L: the moving-obstacle search's tolerance at and below contact
+TOL_REL = 1e-6      # above it the tolerance is max(TOL_ABS, TOL_REL · clearance)
+CONTACT_STEP = 1.0 / (N_SAMPLES * 2.0 ** BISECT_ITERS)  # contact-time resolution (× Γ)
+MIN_SPLIT = 1e-12   # (× Γ) intervals this short are not split again
+STACK = 128         # intervals held at once; splits shrink by ≥ 1/4, so depth ≤ 97
 
 
 @njit(cache=True)
@@ -97,6 +128,238 @@ def _first_below(x0, y0, th0, plan, o, t0, t_star, level, gamma, geo, kin):
 
 
 @njit(cache=True)
+def _edge_eval(t, rob, ob, e):
+    """Distance (L) at time t ∈ [0, Γ] from the robot's centre to one edge of a moving
+    obstacle, and its time derivative (L/T).
+
+    Computed in the obstacle's body frame: q(t) = R(-ω T)(r(t) - pivot(T)), T = t0 + t, is
+    the robot's centre seen from the obstacle, and the edge is fixed there. ``rob`` = (x0,
+    y0, cos θ, sin θ of the translation, t_turn, v_f, a_m) (the closed-form period motion,
+    eqs 12-13: at rest until t_turn, then from rest at a_m up to v_f along θ = θ0 + turn);
+    ``ob`` = (pivot x, y at T = 0, velocity x, y, ω, t0); ``e`` = edge (ax, ay, bx, by) in
+    body coordinates (a = b for a point). The derivative is (q - n)·q'/|q - n| with n the
+    nearest point (envelope theorem); 0 on the edge.
+    """
+    x0, y0, ux, uy, t_turn, v_f, a_m = rob
+    px, py, vx, vy, w, t0 = ob
+    ax, ay, bx, by = e
+    rx, ry, sp = x0, y0, 0.0
+    if t > t_turn and v_f > 0.0:
+        tau = t - t_turn
+        s = travel(tau, v_f, a_m)
+        rx, ry = x0 + s * ux, y0 + s * uy
+        sp = min(a_m * tau, v_f)
+    tt = t0 + t
+    c, sn = math.cos(w * tt), math.sin(w * tt)
+    wx, wy = rx - (px + vx * tt), ry - (py + vy * tt)
+    qx, qy = c * wx + sn * wy, c * wy - sn * wx
+    dvx, dvy = sp * ux - vx, sp * uy - vy
+    gx, gy = c * dvx + sn * dvy + w * qy, c * dvy - sn * dvx - w * qx
+    dx, dy = bx - ax, by - ay
+    den = dx * dx + dy * dy
+    u = 0.0
+    if den > 0.0:
+        u = min(1.0, max(0.0, ((qx - ax) * dx + (qy - ay) * dy) / den))
+    ex, ey = qx - (ax + u * dx), qy - (ay + u * dy)
+    f = math.sqrt(ex * ex + ey * ey)
+    g = (ex * gx + ey * gy) / f if f > 0.0 else 0.0
+    return f, g
+
+
+@njit(cache=True)
+def _interval_bound(a, b, fa, ga, fb, gb, m):
+    """Lower bound of an edge distance f over [a, b] and where it is attained.
+
+    With M ≥ |q''| on [a, b], f(t) ≥ f(s) + f'(s)(t - s) - M/2 (t - s)² for all s, t (f is
+    a convex function of q: the distance to a segment; q has |q''| ≤ M), so f ≥ max(Qa, Qb),
+    the two concave quadratics from the ends. Qa - Qb is linear in t: the bound is the
+    smallest of max(Qa, Qb) at a, at b and where Qa = Qb; and f ≥ 0.
+    """
+    h = b - a
+    hm = 0.5 * m * h * h
+    qb_a = fb - gb * h - hm             # Qb(a)
+    qa_b = fa + ga * h - hm             # Qa(b)
+    lo, at = max(fa, qb_a), a
+    if max(qa_b, fb) < lo:
+        lo, at = max(qa_b, fb), b
+    da, db = fa - qb_a, qa_b - fb       # (Qa - Qb) at a and at b
+    if (da < 0.0) != (db < 0.0):
+        x = h * da / (da - db)
+        v = fa + ga * x - 0.5 * m * x * x
+        if v < lo:
+            lo, at = v, a + x
+    return max(lo, 0.0), at
+
+
+@njit(cache=True)
+def _edge_phases(rob, ob, gamma, q_max):
+    """Phase ends (0, t1, t2, Γ) of the period motion and a bound M of |q''| in each phase.
+
+    At rest until t1 = t_turn, accelerating at a_m until t2 = t_turn + v_f/a_m, then cruising:
+    q'' = R(r'' - 2ω J(r' - v) - ω² (r - pivot)) in the body frame, so
+    |q''| ≤ |r''| + 2|ω| (|r'| + |v|) + ω² q_max with q_max ≥ |r - pivot| over the period.
+    """
+    _, _, _, _, t_turn, v_f, a_m = rob
+    _, _, vx, vy, w, _ = ob
+    t1 = min(max(t_turn, 0.0), gamma)
+    t2 = min(t1 + v_f / a_m, gamma) if v_f > 0.0 else gamma
+    vo = math.sqrt(vx * vx + vy * vy)
+    rot = w * w * q_max
+    m0 = 2.0 * abs(w) * vo + rot
+    m2 = 2.0 * abs(w) * (v_f + vo) + rot
+    return (0.0, t1, t2, gamma), (m0, a_m + m2, m2)
+
+
+@njit(cache=True)
+def _edge_start(rob, ob, e, ph, st, own, own_t):
+    """Evaluate the phase ends of one edge, push the phase intervals on ``st``."""
+    ts, ms = ph
+    n = 0
+    ta = ts[0]
+    fa, ga = _edge_eval(ta, rob, ob, e)
+    if fa < own:
+        own, own_t = fa, ta
+    for k in range(3):
+        tb = ts[k + 1]
+        if tb > ta:
+            fb, gb = _edge_eval(tb, rob, ob, e)
+            if fb < own:
+                own, own_t = fb, tb
+            st[n, 0], st[n, 1], st[n, 2], st[n, 3] = ta, tb, fa, ga
+            st[n, 4], st[n, 5], st[n, 6] = fb, gb, ms[k]
+            n += 1
+            ta, fa, ga = tb, fb, gb
+    return n, own, own_t
+
+
+@njit(cache=True)
+def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
+    """Branch and bound for the minimum over [0, Γ] of one edge's distance.
+
+    ``best`` (L): the lowest distance already known (other obstacles); ``own``, ``own_t``:
+    the lowest found on this obstacle so far and when. An interval is dropped when its lower
+    bound (``_interval_bound``) leaves no value below the cut by more than the tolerance,
+    where the cut is min(best, own) and, until a value below ``radius`` (contact) is found,
+    at least ``radius``; else it is split at the bound's minimiser, kept within its middle
+    half. Returns the new (own, own_t): own is an exact distance at own_t, and no instant of
+    the edge is closer than own - max(TOL_ABS, TOL_REL·(cut - radius)) unless it is above
+    the cut.
+    """
+    n, own, own_t = _edge_start(rob, ob, e, ph, st, own, own_t)
+    h_min = MIN_SPLIT * ph[0][3]
+    while n > 0:
+        n -= 1
+        a, b, fa, ga, fb, gb, m = st[n, 0], st[n, 1], st[n, 2], st[n, 3], st[n, 4], \
+            st[n, 5], st[n, 6]
+        cut = min(best, own)
+        if own >= radius and cut < radius:
+            cut = radius
+        tol = max(TOL_ABS, TOL_REL * (cut - radius))
+        lb, at = _interval_bound(a, b, fa, ga, fb, gb, m)
+        h = b - a
+        if lb >= cut - tol or h <= h_min:
+            continue
+        tm = min(max(at, a + 0.25 * h), b - 0.25 * h)
+        fm, gm = _edge_eval(tm, rob, ob, e)
+        if fm < own:
+            own, own_t = fm, tm
+        # the half with the lower end is searched first (pushed last)
+        lo_first = fa <= fb
+        for k in range(2):
+            left = (k == 1) == lo_first
+            if left:
+                st[n, 0], st[n, 1], st[n, 2], st[n, 3] = a, tm, fa, ga
+                st[n, 4], st[n, 5], st[n, 6] = fm, gm, m
+            else:
+                st[n, 0], st[n, 1], st[n, 2], st[n, 3] = tm, b, fm, gm
+                st[n, 4], st[n, 5], st[n, 6] = fb, gb, m
+            n += 1
+    return own, own_t
+
+
+@njit(cache=True)
+def _edge_first_below(rob, ob, e, ph, level, t_first, st):
+    """Earliest time before ``t_first`` at which one edge's distance is below ``level``,
+    else ``t_first``: intervals are visited in time order, dropped when their lower bound is
+    at least ``level``, and bisected down to CONTACT_STEP·Γ (the resolution of the sampled
+    search's bisection); the time returned is the right end of the first such interval whose
+    right end is below ``level`` (as the bisection returned its upper end)."""
+    n, _, _ = _edge_start(rob, ob, e, ph, st, math.inf, -1.0)
+    if st[0, 2] < level:
+        return 0.0
+    for i in range(n // 2):                # earliest interval on top of the stack
+        for c in range(7):
+            st[i, c], st[n - 1 - i, c] = st[n - 1 - i, c], st[i, c]
+    step = CONTACT_STEP * ph[0][3]
+    while n > 0:
+        n -= 1
+        a, b, fa, ga, fb, gb, m = st[n, 0], st[n, 1], st[n, 2], st[n, 3], st[n, 4], \
+            st[n, 5], st[n, 6]
+        if a >= t_first:
+            continue
+        if _interval_bound(a, b, fa, ga, fb, gb, m)[0] >= level:
+            continue
+        if b - a <= step:
+            if fb < level:
+                t_first = b
+            continue
+        tm = 0.5 * (a + b)
+        fm, gm = _edge_eval(tm, rob, ob, e)
+        st[n, 0], st[n, 1], st[n, 2], st[n, 3] = tm, b, fm, gm
+        st[n, 4], st[n, 5], st[n, 6] = fb, gb, m
+        st[n + 1, 0], st[n + 1, 1], st[n + 1, 2], st[n + 1, 3] = a, tm, fa, ga
+        st[n + 1, 4], st[n + 1, 5], st[n + 1, 6] = fm, gm, m
+        n += 2
+    return t_first
+
+
+@njit(cache=True)
+def _moving_search(rob, ob, o, gamma, radius, best, q_max, verts, part_start, part_closed,
+                   obs_part_start):
+    """(min distance, contact time or -1, 0 or 1: the robot's centre may be inside a polygon)
+    of the robot's centre to moving obstacle o over the period, edge by edge (see the module
+    docstring). The minimum is searched only below ``best`` and ``radius`` (see _edge_min)."""
+    st = np.empty((STACK, 7))
+    ph = _edge_phases(rob, ob, gamma, q_max)
+    own, own_t = math.inf, -1.0
+    closed_any = False
+    for q in range(obs_part_start[o], obs_part_start[o + 1]):
+        start, stop = part_start[q], part_start[q + 1]
+        closed = part_closed[q] != 0 and stop - start >= 3
+        closed_any = closed_any or closed
+        last = stop if closed else max(stop - 1, start + 1)
+        for i in range(start, last):
+            j = i + 1 if i + 1 < stop else start
+            e = (verts[i, 0], verts[i, 1], verts[j, 0], verts[j, 1])
+            own, own_t = _edge_min(rob, ob, e, ph, best, radius, own, own_t, st)
+    if own >= radius:
+        return own, -1.0, False
+    if closed_any:
+        return own, -1.0, True
+    t_first = own_t
+    for q in range(obs_part_start[o], obs_part_start[o + 1]):
+        start, stop = part_start[q], part_start[q + 1]
+        last = max(stop - 1, start + 1)
+        for i in range(start, last):
+            j = i + 1 if i + 1 < stop else start
+            e = (verts[i, 0], verts[i, 1], verts[j, 0], verts[j, 1])
+            t_first = _edge_first_below(rob, ob, e, ph, radius, t_first, st)
+    return own, t_first, False
+
+
+@njit(cache=True)
+def _bound_gap(x0, y0, reach, gamma, o, bounds, motion, t0):
+    """Lower bound (L) of the distance between the robot's path in a period (a disc of radius
+    ``reach`` about its start) and obstacle o: its bounding circle (``bounds``: body centre,
+    radius, centre speed) at t0, grown by the centre's travel over Γ."""
+    ox, oy, c, sn = body_frame(motion, o, t0)      # = body_to_world, no trig if static
+    cx = ox + c * bounds[o, 0] - sn * bounds[o, 1]
+    cy = oy + sn * bounds[o, 0] + c * bounds[o, 1]
+    return math.sqrt((cx - x0) ** 2 + (cy - y0) ** 2) - bounds[o, 2] - reach - \
+        bounds[o, 3] * gamma
+
+
+@njit(cache=True)
 def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, kin):
     """Robot's minimum clearance (L) to every obstacle over one period starting at time t0.
 
@@ -104,66 +367,98 @@ def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, 
     the contact is the earliest instant the clearance drops below 0, if it does. Obstacles
     whose bounding circle (``bounds``: centre, radius, centre speed) keeps them farther than
     both the best so far and the contact distance are skipped: the result is unchanged. The
-    static obstacles (one exact segment test each) are visited first and the moving ones (a
-    sampled search each) last, so that a low best from a near static obstacle culls the
-    moving ones more often; the minimum is the same in any order.
+    static obstacle nearest by that bound is visited first, then the other static ones (one
+    exact segment test each), the moving ones (a bracketed search each, within the module's
+    tolerance) last, so that a low best culls more; the minimum is the same in any order.
     """
     verts, part_start, part_closed, obs_part_start, motion = geo
     a_m, w_m, w_am = kin
-    x1, y1, _ = pose_at(x0, y0, th0, plan[0], plan[1], plan[2], a_m, w_m, w_am, gamma)
+    turn, t_turn, v_f = plan[0], plan[1], plan[2]
+    x1, y1, _ = pose_at(x0, y0, th0, turn, t_turn, v_f, a_m, w_m, w_am, gamma)
     reach = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
+    rob = (x0, y0, math.cos(th0 + turn), math.sin(th0 + turn), t_turn, v_f, a_m)
     best, best_o = math.inf, -1
     t_hit, o_hit = -1.0, -1
     n_obs = motion.shape[0]
-    for i in range(2 * n_obs):                    # pass 0: static obstacles, pass 1: moving
-        o = i % n_obs
-        if is_moving(motion, o) != (i >= n_obs):
-            continue
-        cx, cy = body_to_world(bounds[o, 0], bounds[o, 1], motion, o, t0)
-        lb = math.sqrt((cx - x0) ** 2 + (cy - y0) ** 2) - bounds[o, 2] - reach - \
-            bounds[o, 3] * gamma
+    o_first, lb_first = -1, math.inf           # the static obstacle nearest by its bound
+    for o in range(n_obs):
+        if not is_moving(motion, o):
+            lb = _bound_gap(x0, y0, reach, gamma, o, bounds, motion, t0)
+            if lb < lb_first:
+                o_first, lb_first = o, lb
+    for i in range(2 * n_obs + 1):     # the nearest static one, the other static, the moving
+        if i == 0:
+            o = o_first
+            if o < 0:
+                continue
+        else:
+            o = (i - 1) % n_obs
+            if o == o_first or is_moving(motion, o) != (i > n_obs):
+                continue
+        lb = _bound_gap(x0, y0, reach, gamma, o, bounds, motion, t0)
         if lb >= best and lb >= radius:
             continue
+        t = -1.0
         if is_moving(motion, o):
-            d, t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)
+            inside = False                # a polygon's inside: the sampled signed search
+            for q in range(obs_part_start[o], obs_part_start[o + 1]):
+                inside = inside or part_closed[q] != 0
+            if inside:
+                inside = obstacle_distance(x0, y0, o, verts, part_start, part_closed,
+                                           obs_part_start, motion, t0)[0] < 0.0
+            if not inside:
+                px, py = motion[o, M_PX], motion[o, M_PY]
+                vx, vy = motion[o, M_VX], motion[o, M_VY]
+                q_max = math.sqrt((x0 - px - vx * t0) ** 2 + (y0 - py - vy * t0) ** 2) + \
+                    reach + math.sqrt(vx * vx + vy * vy) * gamma
+                d, t, inside = _moving_search(
+                    rob, (px, py, vx, vy, motion[o, M_OMEGA], t0), o, gamma, radius, best,
+                    q_max, verts, part_start, part_closed, obs_part_start)
+            if inside:
+                d, t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)
+                if d < radius:
+                    t = _first_below(x0, y0, th0, plan, o, t0, t_star, radius, gamma, geo, kin)
         else:
             d = path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start,
                                                part_closed, obs_part_start, motion)
-            t_star = -1.0
+            if d < radius:
+                t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)[1]
+                t = _first_below(x0, y0, th0, plan, o, t0, t_star, radius, gamma, geo, kin)
         if d < best:
             best, best_o = d, o
-        if d < radius:
-            if t_star < 0.0:
-                t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)[1]
-            t = _first_below(x0, y0, th0, plan, o, t0, t_star, radius, gamma, geo, kin)
-            if t_hit < 0.0 or t < t_hit:
-                t_hit, o_hit = t, o
+        if t >= 0.0 and (t_hit < 0.0 or t < t_hit):
+            t_hit, o_hit = t, o
     return best - radius, best_o, t_hit, o_hit
 
 
 @njit(cache=True)
-def _pair_dist(pi, pj, plan_i, plan_j, t, kin):
+def _pair_dist(ri, rj, t, kin):
+    """Distance (L) between two robots at time t of the period; ``ri``, ``rj``: (x0, y0, θ0,
+    turn, t_turn, v_f) each, scalars (no array views to count references of)."""
     a_m, w_m, w_am = kin
-    xi, yi, _ = pose_at(pi[0], pi[1], pi[2], plan_i[0], plan_i[1], plan_i[2], a_m, w_m, w_am, t)
-    xj, yj, _ = pose_at(pj[0], pj[1], pj[2], plan_j[0], plan_j[1], plan_j[2], a_m, w_m, w_am, t)
+    xi, yi, _ = pose_at(ri[0], ri[1], ri[2], ri[3], ri[4], ri[5], a_m, w_m, w_am, t)
+    xj, yj, _ = pose_at(rj[0], rj[1], rj[2], rj[3], rj[4], rj[5], a_m, w_m, w_am, t)
     return math.sqrt((xi - xj) ** 2 + (yi - yj) ** 2)
 
 
 @njit(cache=True)
 def pair_contact_time(pi, pj, plan_i, plan_j, level, gamma, kin):
     """Earliest time in [0, Γ] at which two robots are closer than ``level`` (-1 if never;
-    callers know from the exact minimum that they are)."""
-    if _pair_dist(pi, pj, plan_i, plan_j, 0.0, kin) < level:
+    callers know from the exact minimum that they are): the first of 4·N_SAMPLES + 1 instants
+    below it, then BISECT_ITERS bisection steps."""
+    ri = (pi[0], pi[1], pi[2], plan_i[0], plan_i[1], plan_i[2])
+    rj = (pj[0], pj[1], pj[2], plan_j[0], plan_j[1], plan_j[2])
+    if _pair_dist(ri, rj, 0.0, kin) < level:
         return 0.0
     n = 4 * N_SAMPLES
     prev = 0.0
     for i in range(1, n + 1):
         t = gamma * i / n
-        if _pair_dist(pi, pj, plan_i, plan_j, t, kin) < level:
+        if _pair_dist(ri, rj, t, kin) < level:
             lo, hi = prev, t
             for _ in range(BISECT_ITERS):
                 mid = 0.5 * (lo + hi)
-                if _pair_dist(pi, pj, plan_i, plan_j, mid, kin) < level:
+                if _pair_dist(ri, rj, mid, kin) < level:
                     hi = mid
                 else:
                     lo = mid
@@ -177,22 +472,39 @@ def prey_obstacle_clearance(x0, y0, heading, dist_at, t0, gamma, radius, geo):
     """The prey's minimum clearance (L) to every obstacle over a period: its path is straight
     (constant heading); ``dist_at`` (N_SAMPLES + 1,) holds the distance travelled at each
     sample instant. Static obstacles: exact on the straight path; moving ones: at the samples.
+    The static ones are visited first; a sample of a moving one is skipped when the last
+    sample computed, less the prey's advance and the obstacle's fastest point's travel since
+    (a bound), is not below the best so far: the result is the same.
     """
     verts, part_start, part_closed, obs_part_start, motion = geo
     c, s = math.cos(heading), math.sin(heading)
     x1, y1 = x0 + dist_at[N_SAMPLES] * c, y0 + dist_at[N_SAMPLES] * s
     best = math.inf
-    for o in range(motion.shape[0]):
-        if is_moving(motion, o):
-            for i in range(N_SAMPLES + 1):
-                t = gamma * i / N_SAMPLES
-                d = obstacle_distance(x0 + dist_at[i] * c, y0 + dist_at[i] * s, o, verts,
-                                      part_start, part_closed, obs_part_start, motion, t0 + t)[0]
-                best = min(best, d)
-        else:
+    n_obs = motion.shape[0]
+    for o in range(n_obs):
+        if not is_moving(motion, o):
             best = min(best, path_obstacle_clearance_static(x0, y0, x1, y1, o, verts,
                                                             part_start, part_closed,
                                                             obs_part_start, motion))
+    for o in range(n_obs):
+        if not is_moving(motion, o):
+            continue
+        r_max = 0.0
+        for k in range(part_start[obs_part_start[o]], part_start[obs_part_start[o + 1]]):
+            r_max = max(r_max, math.sqrt(verts[k, 0] ** 2 + verts[k, 1] ** 2))
+        v_max = math.sqrt(motion[o, M_VX] ** 2 + motion[o, M_VY] ** 2) + \
+            abs(motion[o, M_OMEGA]) * r_max
+        d_last, i_last = math.inf, 0
+        for i in range(N_SAMPLES + 1):
+            t = gamma * i / N_SAMPLES
+            lb = d_last - abs(dist_at[i] - dist_at[i_last]) - v_max * (t - gamma * i_last /
+                                                                   N_SAMPLES)
+            if lb - 1e-9 * (1.0 + abs(lb)) >= best:
+                continue
+            d = obstacle_distance(x0 + dist_at[i] * c, y0 + dist_at[i] * s, o, verts,
+                                  part_start, part_closed, obs_part_start, motion, t0 + t)[0]
+            best = min(best, d)
+            d_last, i_last = d, i
     return best - radius
 
 

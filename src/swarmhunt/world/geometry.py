@@ -133,19 +133,31 @@ def obstacle_distance(px, py, o, verts, part_start, part_closed, obs_part_start,
 def path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start, part_closed,
                                    obs_part_start, motion):
     """Exact minimum signed clearance (L) between the straight path x0y0→x1y1 and a static
-    obstacle: segment-to-edge distances, negative if an end point lies inside a polygon."""
+    obstacle: segment-to-edge distances, negative if an end point lies inside a polygon.
+
+    Bit for bit the minimum of every segment-to-edge distance and of ``part_distance`` at both
+    ends, computed with less: an edge whose bounding box is farther from the path's box than
+    the best so far (with a 1e-12 relative margin) cannot lower the minimum and is skipped;
+    an end point outside a polygon is no closer to it than the path is (its distances to the
+    edges are among the segment-to-edge terms), so ``part_distance`` is called only for an
+    end point inside (one even-odd pass over the edges for both ends), and otherwise only its
+    first term, the distance to the first vertex, is kept.
+    """
     best = math.inf
     ox, oy, c, s = body_frame(motion, o, 0.0)
+    lox, hix, loy, hiy = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1)
     for q in range(obs_part_start[o], obs_part_start[o + 1]):
         start, stop = part_start[q], part_start[q + 1]
         closed = part_closed[q] != 0
         n = stop - start
+        ax = ox + c * verts[start, 0] - s * verts[start, 1]
+        ay = oy + s * verts[start, 0] + c * verts[start, 1]
         if n == 1:
-            ax = ox + c * verts[start, 0] - s * verts[start, 1]
-            ay = oy + s * verts[start, 0] + c * verts[start, 1]
             d = point_segment_distance(ax, ay, x0, y0, x1, y1)[0]
             best = min(best, d)
             continue
+        v0x, v0y = ax, ay
+        in0, in1 = False, False
         last = stop if closed and n >= 3 else stop - 1
         for i in range(start, last):
             j = i + 1 if i + 1 < stop else start
@@ -153,9 +165,21 @@ def path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start, part_cl
             ay = oy + s * verts[i, 0] + c * verts[i, 1]
             bx = ox + c * verts[j, 0] - s * verts[j, 1]
             by = oy + s * verts[j, 0] + c * verts[j, 1]
+            if closed:                     # even-odd crossing tests, as in part_distance
+                if (ay > y0) != (by > y0) and x0 < ax + (y0 - ay) * (bx - ax) / (by - ay):
+                    in0 = not in0
+                if (ay > y1) != (by > y1) and x1 < ax + (y1 - ay) * (bx - ax) / (by - ay):
+                    in1 = not in1
+            gap = max(max(min(ax, bx) - hix, lox - max(ax, bx)),
+                      max(min(ay, by) - hiy, loy - max(ay, by)))
+            if gap > best + 1e-12 * best:
+                continue
             best = min(best, segment_segment_distance(x0, y0, x1, y1, ax, ay, bx, by))
         if closed:
-            for px, py in ((x0, y0), (x1, y1)):
-                d = part_distance(px, py, verts, start, stop, closed, motion, o, 0.0)[0]
+            for px, py, inside in ((x0, y0, in0), (x1, y1, in1)):
+                if inside:
+                    d = part_distance(px, py, verts, start, stop, closed, motion, o, 0.0)[0]
+                else:
+                    d = math.sqrt((px - v0x) ** 2 + (py - v0y) ** 2)
                 best = min(best, d)
     return best
