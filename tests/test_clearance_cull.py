@@ -229,6 +229,27 @@ def test_moving_polygon_inside_and_across_matches_dense_sampling():
     assert inside >= 50
 
 
+def test_very_fast_obstacle_falls_back_to_the_sampled_search():
+    """A cross turning at 1e3 rad/T: the bound is too loose for the split budget, and the
+    obstacle's result is the lower of the sampled search's and what the search found: an exact
+    distance at an instant (never below the true minimum), never above the sampled search."""
+    from swarmhunt.world.collisions import _min_over_period
+    sc = validate_scenario({
+        "name": "g", "control_period": 0.6, "prey": {"x": 30, "y": 30},
+        "robots": [{"x": -30, "y": -30}],
+        "obstacles": [{"kind": "cross", "center": [0, 0], "arm_length": 3.0,
+                       "motion": {"velocity": [40.0, 0.0], "angular_velocity": 1e3}}]})
+    obs, geo, kin, gamma, radius = _world(sc, build_obstacles(sc.obstacles, 0.25))
+    bounds = obs.bounds()
+    rng = np.random.default_rng(13)
+    for _ in range(40):
+        x0, y0, th0, plan, t0 = _near(rng, obs, 0, gamma, radius, t_max=5.0)
+        cl = robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, kin)[0]
+        sampled = _min_over_period(x0, y0, th0, plan, 0, t0, gamma, geo, kin)[0] - radius
+        want = _dense_min(x0, y0, th0, plan, 0, t0, gamma, geo, kin, 200000) - radius
+        assert want - 1e-9 <= cl <= sampled
+
+
 def _static_reference(x0, y0, x1, y1, o, geo):
     """path_obstacle_clearance_static as the plain minimum of all its terms."""
     verts, part_start, part_closed, obs_part_start, motion = geo

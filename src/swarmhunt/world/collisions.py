@@ -24,8 +24,11 @@ contact is found whenever the true minimum is below contact by more than 1e-9 L,
 instant. The bound holds for the unsigned distance; a robot whose centre is inside a moving
 polygon at the period start, or reaches one's boundary, falls back to the sampled search of
 the signed distance (``_min_over_period``: N_SAMPLES + 1 instants, golden-section around the
-best; ``_first_below``): a deep contact, rare, and then without the guarantee. Clearance is
-the distance from the body's centre to the geometry minus the body radius.
+best; ``_first_below``): a deep contact, rare, and then without the guarantee. So does an
+obstacle for which MAX_SPLITS splits of an edge are not enough (the bound is too loose when
+it turns or moves very fast; none of 5,000 configurations near contact with paper-sim2's
+cross needed more than 60), and then the lower of the two results is kept. Clearance is the
+distance from the body's centre to the geometry minus the body radius.
 """
 
 from __future__ import annotations
@@ -56,6 +59,8 @@ TOL_REL = 1e-6      # above it the tolerance is max(TOL_ABS, TOL_REL · clearanc
 CONTACT_STEP = 1.0 / (N_SAMPLES * 2.0 ** BISECT_ITERS)  # contact-time resolution (× Γ)
 MIN_SPLIT = 1e-12   # (× Γ) intervals this short are not split again
 STACK = 128         # intervals held at once; splits shrink by ≥ 1/4, so depth ≤ 97
+MAX_SPLITS = 200    # per edge and search; beyond it (the bound too loose: an obstacle turning
+#                     or moving very fast) the obstacle falls back to the sampled search
 
 
 @njit(cache=True)
@@ -202,7 +207,7 @@ def _edge_phases(rob, ob, gamma, q_max):
     _, _, _, _, t_turn, v_f, a_m = rob
     _, _, vx, vy, w, _ = ob
     t1 = min(max(t_turn, 0.0), gamma)
-    t2 = min(t1 + v_f / a_m, gamma) if v_f > 0.0 else gamma
+    t2 = min(t1 + v_f / a_m, gamma) if v_f > 0.0 else t1   # v_f = 0: no acceleration
     vo = math.sqrt(vx * vx + vy * vy)
     rot = w * w * q_max
     m0 = 2.0 * abs(w) * vo + rot
@@ -243,10 +248,11 @@ def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
     at least ``radius``; else it is split at the bound's minimiser, kept within its middle
     half. Returns the new (own, own_t): own is an exact distance at own_t, and no instant of
     the edge is closer than own - max(TOL_ABS, TOL_REL·(cut - radius)) unless it is above
-    the cut.
+    the cut; the last value is False when MAX_SPLITS were not enough (no guarantee then).
     """
     n, own, own_t = _edge_start(rob, ob, e, ph, st, own, own_t)
     h_min = MIN_SPLIT * ph[0][3]
+    splits = 0
     while n > 0:
         n -= 1
         a, b, fa, ga, fb, gb, m = st[n, 0], st[n, 1], st[n, 2], st[n, 3], st[n, 4], \
@@ -259,6 +265,9 @@ def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
         h = b - a
         if lb >= cut - tol or h <= h_min:
             continue
+        splits += 1
+        if splits > MAX_SPLITS:
+            return own, own_t, False
         tm = min(max(at, a + 0.25 * h), b - 0.25 * h)
         fm, gm = _edge_eval(tm, rob, ob, e)
         if fm < own:
@@ -274,7 +283,7 @@ def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
                 st[n, 0], st[n, 1], st[n, 2], st[n, 3] = tm, b, fm, gm
                 st[n, 4], st[n, 5], st[n, 6] = fb, gb, m
             n += 1
-    return own, own_t
+    return own, own_t, True
 
 
 @njit(cache=True)
@@ -283,7 +292,8 @@ def _edge_first_below(rob, ob, e, ph, level, t_first, st):
     else ``t_first``: intervals are visited in time order, dropped when their lower bound is
     at least ``level``, and bisected down to CONTACT_STEP·Γ (the resolution of the sampled
     search's bisection); the time returned is the right end of the first such interval whose
-    right end is below ``level`` (as the bisection returned its upper end)."""
+    right end is below ``level`` (as the bisection returned its upper end). -1 when
+    MAX_SPLITS were not enough."""
     n, _, _ = _edge_start(rob, ob, e, ph, st, math.inf, -1.0)
     if st[0, 2] < level:
         return 0.0
@@ -291,6 +301,7 @@ def _edge_first_below(rob, ob, e, ph, level, t_first, st):
         for c in range(7):
             st[i, c], st[n - 1 - i, c] = st[n - 1 - i, c], st[i, c]
     step = CONTACT_STEP * ph[0][3]
+    splits = 0
     while n > 0:
         n -= 1
         a, b, fa, ga, fb, gb, m = st[n, 0], st[n, 1], st[n, 2], st[n, 3], st[n, 4], \
@@ -303,6 +314,9 @@ def _edge_first_below(rob, ob, e, ph, level, t_first, st):
             if fb < level:
                 t_first = b
             continue
+        splits += 1
+        if splits > MAX_SPLITS:
+            return -1.0
         tm = 0.5 * (a + b)
         fm, gm = _edge_eval(tm, rob, ob, e)
         st[n, 0], st[n, 1], st[n, 2], st[n, 3] = tm, b, fm, gm
@@ -316,26 +330,31 @@ def _edge_first_below(rob, ob, e, ph, level, t_first, st):
 @njit(cache=True)
 def _moving_search(rob, ob, o, gamma, radius, best, q_max, verts, part_start, part_closed,
                    obs_part_start):
-    """(min distance, contact time or -1, 0 or 1: the robot's centre may be inside a polygon)
-    of the robot's centre to moving obstacle o over the period, edge by edge (see the module
-    docstring). The minimum is searched only below ``best`` and ``radius`` (see _edge_min)."""
+    """(min distance, its time, contact time or -1, fall back) of the robot's centre to
+    moving obstacle o over the period, edge by edge (see the module docstring). The minimum
+    is searched only below ``best`` and ``radius`` (see _edge_min). Fall back (to the sampled
+    search; the distance and its time are still exact values at an instant) when a polygon's
+    boundary comes within contact (its inside is signed) or MAX_SPLITS were not enough."""
     st = np.empty((STACK, 7))
     ph = _edge_phases(rob, ob, gamma, q_max)
     own, own_t = math.inf, -1.0
     closed_any = False
     for q in range(obs_part_start[o], obs_part_start[o + 1]):
+        closed_any = closed_any or part_closed[q] != 0
+    for q in range(obs_part_start[o], obs_part_start[o + 1]):
         start, stop = part_start[q], part_start[q + 1]
         closed = part_closed[q] != 0 and stop - start >= 3
-        closed_any = closed_any or closed
         last = stop if closed else max(stop - 1, start + 1)
         for i in range(start, last):
             j = i + 1 if i + 1 < stop else start
             e = (verts[i, 0], verts[i, 1], verts[j, 0], verts[j, 1])
-            own, own_t = _edge_min(rob, ob, e, ph, best, radius, own, own_t, st)
+            own, own_t, ok = _edge_min(rob, ob, e, ph, best, radius, own, own_t, st)
+            if not ok:                    # unsigned: not a polygon's (signed) distance
+                return (math.inf if closed_any else own), own_t, -1.0, True
     if own >= radius:
-        return own, -1.0, False
+        return own, own_t, -1.0, False
     if closed_any:
-        return own, -1.0, True
+        return math.inf, -1.0, -1.0, True
     t_first = own_t
     for q in range(obs_part_start[o], obs_part_start[o + 1]):
         start, stop = part_start[q], part_start[q + 1]
@@ -344,7 +363,9 @@ def _moving_search(rob, ob, o, gamma, radius, best, q_max, verts, part_start, pa
             j = i + 1 if i + 1 < stop else start
             e = (verts[i, 0], verts[i, 1], verts[j, 0], verts[j, 1])
             t_first = _edge_first_below(rob, ob, e, ph, radius, t_first, st)
-    return own, t_first, False
+            if t_first < 0.0:
+                return own, own_t, -1.0, True
+    return own, own_t, t_first, False
 
 
 @njit(cache=True)
@@ -406,16 +427,22 @@ def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, 
             if inside:
                 inside = obstacle_distance(x0, y0, o, verts, part_start, part_closed,
                                            obs_part_start, motion, t0)[0] < 0.0
+            d, d_t = math.inf, -1.0
             if not inside:
                 px, py = motion[o, M_PX], motion[o, M_PY]
                 vx, vy = motion[o, M_VX], motion[o, M_VY]
                 q_max = math.sqrt((x0 - px - vx * t0) ** 2 + (y0 - py - vy * t0) ** 2) + \
                     reach + math.sqrt(vx * vx + vy * vy) * gamma
-                d, t, inside = _moving_search(
+                d, d_t, t, inside = _moving_search(
                     rob, (px, py, vx, vy, motion[o, M_OMEGA], t0), o, gamma, radius, best,
                     q_max, verts, part_start, part_closed, obs_part_start)
-            if inside:
-                d, t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)
+            if inside:                    # the sampled search (and what was found)
+                d_s, t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)
+                if d_s <= d:
+                    d = d_s
+                else:
+                    t_star = d_t
+                t = -1.0
                 if d < radius:
                     t = _first_below(x0, y0, th0, plan, o, t0, t_star, radius, gamma, geo, kin)
         else:
