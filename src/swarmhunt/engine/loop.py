@@ -641,14 +641,25 @@ def call_kernel(kernel, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     """``kernel(st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on)`` (run_batch_serial or
     run_batch_parallel), straight to its compiled entry point once it exists: calling the
     dispatcher with a plain int for the literal ``kind`` makes Numba retype the call every time
-    (``literally``'s retry, about 10 ms a call)."""
+    (``literally``'s retry, about 10 ms a call), and typing the bundles in Python costs about
+    0.3 ms, so the entry point is looked up by the arrays' dtypes, dimensions and layout."""
     args = (st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on)
+    key = (kernel, kind, obstacles, faults, grid_on, tuple(type(x) for x in ctl),
+           tuple((a.dtype.char, a.ndim, a.flags.c_contiguous, a.flags.writeable)
+                 for bundle in (st, g, cfg, rec) for a in bundle))
+    entry = _ENTRY.get(key)
+    if entry is not None:
+        return entry(*args)
+    out = kernel(*args)              # compile or load from the cache (the retry happens once)
     sig = tuple(typeof(a) for a in args[:5]) + (types.literal(kind),) + tuple(
         typeof(a) for a in args[6:])
     compiled = kernel.overloads.get(sig)
-    if compiled is None:
-        return kernel(*args)         # compile or load from the cache (the retry happens once)
-    return compiled.entry_point(*args)
+    if compiled is not None:
+        _ENTRY[key] = compiled.entry_point
+    return out
+
+
+_ENTRY = {}   # call_kernel's compiled entry points
 
 
 def step(world: World, k_stop: int, stop_on_capture: bool, rec: Records | None,
