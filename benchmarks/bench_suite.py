@@ -287,7 +287,6 @@ def child_large(args, spec):
     and set-up at 1M robots do not blur the per-period figure."""
     import copy
 
-    import swarmhunt
     from swarmhunt.world.generate import generate_scenario
 
     note = set()
@@ -296,11 +295,11 @@ def child_large(args, spec):
     t0 = time.perf_counter()
     sc = generate_scenario(n, seed=0, max_periods=max(p_long, 1))
     gen = time.perf_counter() - t0
+    call = _simulate_fn(sc, p_long, note)
     t0 = time.perf_counter()
-    _simulate_fn(swarmhunt.load_scenario("paper-sim1"), 2, note)()   # load the kernels
+    call(1)          # load (or compile) this kind of world's kernel: each kind has its own
     first = time.perf_counter() - t0
     rss0 = _rss_mb()
-    call = _simulate_fn(sc, p_long, note)
     if "recording (simulate has no record=)" in note:                 # the fallback: fewer
         p_long = max(2, min(p_long, int(2e9 / (220 * n))))
     e2e = _best(lambda: call(p_long), 1)
