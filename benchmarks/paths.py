@@ -60,8 +60,8 @@ def main(name="paper-sim1", worlds=2000, periods=300):
     n = worlds * periods * len(base.robots)
     for k, t in best.items():
         print(f"{k:36s} {t:7.3f} s  {n / t / 1e6:5.2f}M robot-periods/s")
-    print(f"serial / prange 1 thread = {best['prange kernel, 1 thread'] / best['serial batch kernel (and simulate)']:.2f}"
-          " (target ≥ 0.95)")
+    ratio = best["prange kernel, 1 thread"] / best["serial batch kernel (and simulate)"]
+    print(f"serial / prange 1 thread = {ratio:.2f} (target ≥ 0.95)")
 
 
 if __name__ == "__main__":

@@ -17,7 +17,8 @@ from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
 from ..model.barriers import (
-    BARRIER_NONE, BARRIER_ROBOT, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, MODE_VANISHED, N_FB,
+    BARRIER_NONE, BARRIER_ROBOT, FB_BARRIER, FB_DISABLED, FB_MODE, MODE_DISABLED, MODE_VANISHED,
+    N_FB,
 )
 from ..world.collisions import (
     N_SAMPLES, is_moving, pair_contact_time, prey_obstacle_clearance, robot_obstacle_clearance,
@@ -244,7 +245,8 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
                 if d < 2.0 * radius and not (fb[i, FB_DISABLED] and fb[j, FB_DISABLED]):
                     tc = pair_contact_time(pose[i], pose[j], plan[i], plan[j], 2.0 * radius,
                                            gamma, kin)
-                    _add_contact(contacts, clock, k, tc, i, np.int64(CONTACT_ROBOT), j, d - 2.0 * radius)
+                    _add_contact(contacts, clock, k, tc, i, np.int64(CONTACT_ROBOT), j,
+                                 d - 2.0 * radius)
                     for r in (i, j):
                         if t_contact[r] < 0.0 or tc < t_contact[r]:
                             t_contact[r] = tc
@@ -383,7 +385,8 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     # the world's arrays as borrowed views (_borrow): the caller holds the bundles
     pose, fb, prey = _borrow(st.pose[w]), _borrow(st.fb[w]), _borrow(st.prey[w])
     rng, clock, minima = _borrow(st.rng[w]), _borrow(st.clock[w]), _borrow(st.minima[w])
-    contacts, pts, obs_near = _borrow(st.contacts[w]), _borrow(st.pts[w]), _borrow(st.obs_near[w])
+    contacts, pts = _borrow(st.contacts[w]), _borrow(st.pts[w])
+    obs_near = _borrow(st.obs_near[w])
     mem, act, frng, held = _borrow(st.mem[w]), _borrow(st.act[w]), _borrow(st.frng[w]), \
         _borrow(st.held[w])
     P, S, F, sid = _borrow(cfg.P[w]), _borrow(cfg.S[w]), _borrow(cfg.F[w]), cfg.sid[w]
