@@ -177,4 +177,18 @@ def test_compare_command_unknown_study_and_changed_spec(tiny_cli, tmp_path):
     res, text = _cli("--study", spec, "--out", out, "--workers", 0, "--seeds", 4)
     assert res.exit_code == 2
     assert "holds a different study" in text and "spec.seeds: 3 → 4" in text
+    assert "--force" in text                                      # the way out it names ...
     assert len(pd.read_parquet(out / "study" / "results")) == 12   # the old results kept
+
+
+def test_compare_command_force_reruns_a_changed_study(tiny_cli, tmp_path):
+    """... exists: --force deletes the folder's results and runs the changed study."""
+    spec = tiny_cli[0]
+    args = ["--study", spec, "--out", tmp_path / "o", "--workers", 0, "--no-trajectories"]
+    res, text = _cli(*args, "--seeds", 1)
+    assert res.exit_code == 0 and "4 episodes (0 already present, ran 4 in" in text, text
+    res, text = _cli(*args, "--seeds", 2)
+    assert res.exit_code == 2 and "spec.seeds: 1 → 2" in text
+    res, text = _cli(*args, "--seeds", 2, "--force")
+    assert res.exit_code == 0 and "8 episodes (0 already present, ran 8 in" in text, text
+    assert len(pd.read_parquet(tmp_path / "o" / "study" / "results")) == 8

@@ -24,6 +24,8 @@ def compare(
                                           "(default the core count; 0: this process)"),
     trajectories: bool = typer.Option(True, "--trajectories/--no-trajectories",
                                       help="draw the strategy × case trajectory grid"),
+    force: bool = typer.Option(False, "--force", help="delete OUT/study's earlier results and "
+                               "run everything (needed when the study changed)"),
 ):
     """Run a study (default paper-sec6) and compare every strategy with SVF: success rates
     (Wilson 95%), median capture and enclosure periods (bootstrap 95%), ring, collisions,
@@ -42,7 +44,7 @@ def compare(
             console.print(f"  {s['done']}/{s['total']} episodes", highlight=False)
 
     try:
-        rep = run_compare(study, out, names, seeds, workers, trajectories, progress)
+        rep = run_compare(study, out, names, seeds, workers, trajectories, progress, force)
     except (StudyError, StoreError, ScenarioError, ValueError) as e:
         err_console.print(f"[bold red]error:[/] {e}", highlight=False)
         raise typer.Exit(2)

@@ -517,9 +517,11 @@ def write_report(df, out: Path, spec=None, folder: Optional[Path] = None,
 
 def compare(study: str = "paper-sec6", out_dir: str | Path = "runs/compare",
             strategies: Optional[Sequence[str]] = None, seeds: Optional[int] = None,
-            workers: Optional[int] = None, trajectories: bool = True, progress=None) -> dict:
+            workers: Optional[int] = None, trajectories: bool = True, progress=None,
+            force: bool = False) -> dict:
     """Run ``study`` (a built-in name, a path or a dict) restricted to ``strategies`` (svf is
-    always added as the baseline) and ``seeds`` 0..N-1 into out_dir/study (resuming), then
+    always added as the baseline) and ``seeds`` 0..N-1 into out_dir/study (resuming; with
+    ``force`` the folder's earlier results are deleted first and everything runs), then
     write the report into out_dir. Returns :func:`write_report`'s dict plus ``study``
     (the :class:`~.runner.StudyResult`)."""
     from .runner import _resolve_spec, run_study
@@ -535,7 +537,8 @@ def compare(study: str = "paper-sec6", out_dir: str | Path = "runs/compare",
         data["seeds"] = int(seeds)
     spec = validate_study_spec(data, f"{spec.name} (compare)")
     out = Path(out_dir)
-    res = run_study(spec, out / "study", workers=workers, progress=progress, folder=folder)
+    res = run_study(spec, out / "study", workers=workers, progress=progress, folder=folder,
+                    force=force)
     df = load_study(out / "study")
     rep = write_report(df, out, spec, folder, trajectories)
     rep["study"] = res
