@@ -1,5 +1,6 @@
 """The HTML report: self-contained, complete, and its replay checked in a real browser."""
 
+import contextlib
 import json
 import os
 import re
@@ -99,82 +100,90 @@ def _browser():
     return sync_api
 
 
-def _drawn(page):
-    return page.evaluate("() => ({k: window.swarmReplay.period, t: window.swarmReplay.t, "
-                         "robots: window.swarmReplay.robots, prey: window.swarmReplay.prey})")
-
-
-def test_replay_in_headless_chromium(run, report_file, tmp_path):
+@contextlib.contextmanager
+def _opened(path):
+    """The report at ``path`` in headless Chromium once its replay has drawn a frame:
+    (page, the list the page's errors are appended to)."""
     sync_api = _browser()
-    from swarmhunt.viz.animate import prey_at
-
-    pose = run.arrays["robot_pose"]
-    prey = run.arrays["prey_pose"]
-    n = run.arrays["plan"].shape[0]
     with sync_api.sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS)
         try:
             page = browser.new_page(viewport={"width": 1100, "height": 900})
             errors = []
             page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(report_file.as_uri())
+            page.goto(path.as_uri())
             page.wait_for_function("() => window.swarmReplay && window.swarmReplay.draws > 0")
-            d = _drawn(page)
-            assert d["k"] == 0
-            np.testing.assert_array_equal(d["robots"], pose[0])
-
-            slider = page.locator("#period")
-            slider.focus()
-            for _ in range(7):
-                page.keyboard.press("ArrowRight")
-            d = _drawn(page)
-            assert d["k"] == 7 and d["t"] == 0 and slider.input_value() == "7"
-            np.testing.assert_array_equal(d["robots"], pose[7])   # the recorded state
-            np.testing.assert_array_equal(d["prey"], prey[7, :2])
-            assert not np.allclose(pose[7, :, :2], pose[0, :, :2])
-
-            page.keyboard.press("End")
-            d = _drawn(page)
-            assert d["k"] == n
-            np.testing.assert_array_equal(d["robots"], pose[n])
-
-            box = slider.bounding_box()                            # a click near the middle
-            page.mouse.click(box["x"] + box["width"] * 0.5, box["y"] + box["height"] / 2)
-            d = _drawn(page)
-            k = int(slider.input_value())
-            assert 0 < k < n and d["k"] == k
-            np.testing.assert_array_equal(d["robots"], pose[k])
-
-            # Inside a period: the page's closed form equals Run.poses_at and the prey's law.
-            gamma = run.scenario.control_period
-            for k, frac in ((3, 0.1), (3, 0.5), (11, 0.9), (n - 1, 1.0)):
-                page.evaluate(f"() => window.swarmReplay.seek({k}, {frac * gamma})")
-                d = _drawn(page)
-                np.testing.assert_allclose(d["robots"], run.poses_at(k, frac * gamma),
-                                           atol=1e-9)
-                np.testing.assert_allclose(d["prey"], prey_at(run, k, frac * gamma), atol=1e-9)
-
-            # Play, then pause: time moved on, and the drawn poses are the closed form there.
-            page.evaluate("() => window.swarmReplay.seek(0, 0)")
-            page.select_option("#speed", "8")
-            page.click("#play")
-            page.wait_for_timeout(600)
-            page.click("#play")
-            d = _drawn(page)
-            assert not page.evaluate("() => window.swarmReplay.isPlaying()")
-            assert 0 < d["k"] * gamma + d["t"] < n * gamma
-            np.testing.assert_allclose(d["robots"], run.poses_at(d["k"], d["t"]), atol=1e-9)
-            assert slider.input_value() == str(d["k"])
-
-            slider.focus()
-            page.keyboard.press("Home")
-            for _ in range(20):
-                page.keyboard.press("ArrowRight")
-            shot = tmp_path / "report.png"
-            page.locator("#replay").screenshot(path=str(shot))    # canvas and controls
-            assert not errors, errors
+            yield page, errors
         finally:
             browser.close()
+
+
+def _drawn(page):
+    return page.evaluate("() => ({k: window.swarmReplay.period, t: window.swarmReplay.t, "
+                         "robots: window.swarmReplay.robots, prey: window.swarmReplay.prey})")
+
+
+def test_replay_in_headless_chromium(run, report_file, tmp_path):
+    from swarmhunt.viz.animate import prey_at
+
+    pose = run.arrays["robot_pose"]
+    prey = run.arrays["prey_pose"]
+    n = run.arrays["plan"].shape[0]
+    with _opened(report_file) as (page, errors):
+        d = _drawn(page)
+        assert d["k"] == 0
+        np.testing.assert_array_equal(d["robots"], pose[0])
+
+        slider = page.locator("#period")
+        slider.focus()
+        for _ in range(7):
+            page.keyboard.press("ArrowRight")
+        d = _drawn(page)
+        assert d["k"] == 7 and d["t"] == 0 and slider.input_value() == "7"
+        np.testing.assert_array_equal(d["robots"], pose[7])   # the recorded state
+        np.testing.assert_array_equal(d["prey"], prey[7, :2])
+        assert not np.allclose(pose[7, :, :2], pose[0, :, :2])
+
+        page.keyboard.press("End")
+        d = _drawn(page)
+        assert d["k"] == n
+        np.testing.assert_array_equal(d["robots"], pose[n])
+
+        box = slider.bounding_box()                            # a click near the middle
+        page.mouse.click(box["x"] + box["width"] * 0.5, box["y"] + box["height"] / 2)
+        d = _drawn(page)
+        k = int(slider.input_value())
+        assert 0 < k < n and d["k"] == k
+        np.testing.assert_array_equal(d["robots"], pose[k])
+
+        # Inside a period: the page's closed form equals Run.poses_at and the prey's law.
+        gamma = run.scenario.control_period
+        for k, frac in ((3, 0.1), (3, 0.5), (11, 0.9), (n - 1, 1.0)):
+            page.evaluate(f"() => window.swarmReplay.seek({k}, {frac * gamma})")
+            d = _drawn(page)
+            np.testing.assert_allclose(d["robots"], run.poses_at(k, frac * gamma),
+                                       atol=1e-9)
+            np.testing.assert_allclose(d["prey"], prey_at(run, k, frac * gamma), atol=1e-9)
+
+        # Play, then pause: time moved on, and the drawn poses are the closed form there.
+        page.evaluate("() => window.swarmReplay.seek(0, 0)")
+        page.select_option("#speed", "8")
+        page.click("#play")
+        page.wait_for_timeout(600)
+        page.click("#play")
+        d = _drawn(page)
+        assert not page.evaluate("() => window.swarmReplay.isPlaying()")
+        assert 0 < d["k"] * gamma + d["t"] < n * gamma
+        np.testing.assert_allclose(d["robots"], run.poses_at(d["k"], d["t"]), atol=1e-9)
+        assert slider.input_value() == str(d["k"])
+
+        slider.focus()
+        page.keyboard.press("Home")
+        for _ in range(20):
+            page.keyboard.press("ArrowRight")
+        shot = tmp_path / "report.png"
+        page.locator("#replay").screenshot(path=str(shot))    # canvas and controls
+        assert not errors, errors
     from PIL import Image
 
     with Image.open(shot) as im:
@@ -235,68 +244,58 @@ def test_template_filled_in_one_pass():
 
 
 def test_thinned_replay_in_headless_chromium(thin, thin_file, tmp_path):
-    sync_api = _browser()
     pose = thin.arrays["robot_pose"]
     prey = thin.arrays["prey_pose"]
     rows = pose.shape[0]
-    with sync_api.sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=BROWSER_ARGS)
-        try:
-            page = browser.new_page(viewport={"width": 1100, "height": 900})
-            errors = []
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.goto(thin_file.as_uri())
-            page.wait_for_function("() => window.swarmReplay && window.swarmReplay.draws > 0")
-            assert page.evaluate("() => window.swarmReplay.recordEvery") == EVERY
-            slider = page.locator("#period")
-            assert page.evaluate("() => document.getElementById('period').max") == str(rows - 1)
-            assert "records/s" in page.locator("#speed option").first.text_content()
+    with _opened(thin_file) as (page, errors):
+        assert page.evaluate("() => window.swarmReplay.recordEvery") == EVERY
+        slider = page.locator("#period")
+        assert page.evaluate("() => document.getElementById('period').max") == str(rows - 1)
+        assert "records/s" in page.locator("#speed option").first.text_content()
 
-            slider.focus()
-            for _ in range(9):                               # one recorded row per step
-                page.keyboard.press("ArrowRight")
-            d = _drawn(page)
-            assert d["k"] == 45 and d["t"] == 0 and slider.input_value() == "9"
-            np.testing.assert_array_equal(d["robots"], pose[9])
-            np.testing.assert_array_equal(d["prey"], prey[9, :2])
-            label = page.locator("#replay-label").text_content()
-            assert "period 45/120" in label and "recorded every 5 periods" in label
-            assert "captured" not in label
+        slider.focus()
+        for _ in range(9):                               # one recorded row per step
+            page.keyboard.press("ArrowRight")
+        d = _drawn(page)
+        assert d["k"] == 45 and d["t"] == 0 and slider.input_value() == "9"
+        np.testing.assert_array_equal(d["robots"], pose[9])
+        np.testing.assert_array_equal(d["prey"], prey[9, :2])
+        label = page.locator("#replay-label").text_content()
+        assert "period 45/120" in label and "recorded every 5 periods" in label
+        assert "captured" not in label
 
-            # the capture (period 97) shows from row 20 (period 100) on, not at row 19
-            page.evaluate("() => window.swarmReplay.seek(95, 0)")
-            assert "captured" not in page.locator("#replay-label").text_content()
-            page.evaluate("() => window.swarmReplay.seek(100, 0)")
-            assert "captured at period 97" in page.locator("#replay-label").text_content()
+        # the capture (period 97) shows from row 20 (period 100) on, not at row 19
+        page.evaluate("() => window.swarmReplay.seek(95, 0)")
+        assert "captured" not in page.locator("#replay-label").text_content()
+        page.evaluate("() => window.swarmReplay.seek(100, 0)")
+        assert "captured at period 97" in page.locator("#replay-label").text_content()
 
-            # seek inside a skipped period: the recorded row at or before it, no motion
-            page.evaluate("() => window.swarmReplay.seek(47, 0.2)")
-            d = _drawn(page)
-            assert d["k"] == 45 and d["t"] == 0
-            np.testing.assert_array_equal(d["robots"], pose[9])
+        # seek inside a skipped period: the recorded row at or before it, no motion
+        page.evaluate("() => window.swarmReplay.seek(47, 0.2)")
+        d = _drawn(page)
+        assert d["k"] == 45 and d["t"] == 0
+        np.testing.assert_array_equal(d["robots"], pose[9])
 
-            page.keyboard.press("End")
-            d = _drawn(page)
-            assert d["k"] == 120
-            np.testing.assert_array_equal(d["robots"], pose[rows - 1])
+        page.keyboard.press("End")
+        d = _drawn(page)
+        assert d["k"] == 120
+        np.testing.assert_array_equal(d["robots"], pose[rows - 1])
 
-            # Play, then pause: always a recorded state, never an in-between pose.
-            page.evaluate("() => window.swarmReplay.seek(0, 0)")
-            page.select_option("#speed", "8")
-            page.click("#play")
-            page.wait_for_timeout(700)
-            page.click("#play")
-            d = _drawn(page)
-            row = page.evaluate("() => window.swarmReplay.row")
-            assert 0 < row < rows and d["k"] == row * EVERY and d["t"] == 0
-            np.testing.assert_array_equal(d["robots"], pose[row])
+        # Play, then pause: always a recorded state, never an in-between pose.
+        page.evaluate("() => window.swarmReplay.seek(0, 0)")
+        page.select_option("#speed", "8")
+        page.click("#play")
+        page.wait_for_timeout(700)
+        page.click("#play")
+        d = _drawn(page)
+        row = page.evaluate("() => window.swarmReplay.row")
+        assert 0 < row < rows and d["k"] == row * EVERY and d["t"] == 0
+        np.testing.assert_array_equal(d["robots"], pose[row])
 
-            page.evaluate("() => window.swarmReplay.seek(100, 0)")
-            shot = tmp_path / "thin.png"
-            page.locator("#replay-section").screenshot(path=str(shot))
-            assert not errors, errors
-        finally:
-            browser.close()
+        page.evaluate("() => window.swarmReplay.seek(100, 0)")
+        shot = tmp_path / "thin.png"
+        page.locator("#replay-section").screenshot(path=str(shot))
+        assert not errors, errors
     keep = os.environ.get("SWARMHUNT_SCREENSHOT_THIN")       # for a human to look at
     if keep:
         shutil.copy(shot, keep)
