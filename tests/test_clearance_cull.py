@@ -22,6 +22,7 @@ from swarmhunt.world.collisions import (
     N_SAMPLES,
     TOL_ABS,
     TOL_REL,
+    _min_over_period,
     _robot_obs_dist,
     prey_obstacle_clearance,
     robot_obstacle_clearance,
@@ -47,30 +48,10 @@ def _world(sc=None, obs=None):
     return obs, geo, kin, sc.control_period, p.robot_radius
 
 
-@njit(cache=True)
 def _dense_min(x0, y0, th0, plan, o, t0, gamma, geo, kin, n):
     """Minimum over [0, Γ] of the exact distance to obstacle o: n + 1 instants, then 80
     golden-section steps around the best (the reference; far finer than the search)."""
-    best, bi = math.inf, 0
-    for i in range(n + 1):
-        d = _robot_obs_dist(x0, y0, th0, plan, o, gamma * i / n, t0, geo, kin)
-        if d < best:
-            best, bi = d, i
-    a, b = gamma * max(bi - 1, 0) / n, gamma * min(bi + 1, n) / n
-    r = (math.sqrt(5.0) - 1.0) / 2.0
-    c, d = b - r * (b - a), a + r * (b - a)
-    fc = _robot_obs_dist(x0, y0, th0, plan, o, c, t0, geo, kin)
-    fd = _robot_obs_dist(x0, y0, th0, plan, o, d, t0, geo, kin)
-    for _ in range(80):
-        if fc < fd:
-            b, d, fd = d, c, fc
-            c = b - r * (b - a)
-            fc = _robot_obs_dist(x0, y0, th0, plan, o, c, t0, geo, kin)
-        else:
-            a, c, fc = c, d, fd
-            d = a + r * (b - a)
-            fd = _robot_obs_dist(x0, y0, th0, plan, o, d, t0, geo, kin)
-    return min(best, fc, fd)
+    return _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin, n, 80)[0]
 
 
 @njit(cache=True)

@@ -78,22 +78,25 @@ def _robot_obs_dist(x0, y0, th0, plan, o, t, t0, geo, kin):
 
 
 @njit(cache=True)
-def _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin):
-    """(min distance, time of the minimum) of robot centre to obstacle o over [0, Γ]."""
+def _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin, n=N_SAMPLES,
+                     iters=GOLDEN_ITERS):
+    """(min distance, time of the minimum) of robot centre to obstacle o over [0, Γ]: n + 1
+    instants, then ``iters`` golden-section steps around the best (the fallback search; the
+    tests' dense reference with a large n)."""
     best, bi = math.inf, 0
-    for i in range(N_SAMPLES + 1):
-        d = _robot_obs_dist(x0, y0, th0, plan, o, gamma * i / N_SAMPLES, t0, geo, kin)
+    for i in range(n + 1):
+        d = _robot_obs_dist(x0, y0, th0, plan, o, gamma * i / n, t0, geo, kin)
         if d < best:
             best, bi = d, i
-    lo = gamma * max(bi - 1, 0) / N_SAMPLES
-    hi = gamma * min(bi + 1, N_SAMPLES) / N_SAMPLES
-    best_t = gamma * bi / N_SAMPLES
+    lo = gamma * max(bi - 1, 0) / n
+    hi = gamma * min(bi + 1, n) / n
+    best_t = gamma * bi / n
     a, b = lo, hi
     c = b - INV_PHI * (b - a)
     d = a + INV_PHI * (b - a)
     fc = _robot_obs_dist(x0, y0, th0, plan, o, c, t0, geo, kin)
     fd = _robot_obs_dist(x0, y0, th0, plan, o, d, t0, geo, kin)
-    for _ in range(GOLDEN_ITERS):
+    for _ in range(iters):
         if fc < fd:
             b, d, fd = d, c, fc
             c = b - INV_PHI * (b - a)
