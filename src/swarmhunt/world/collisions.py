@@ -219,6 +219,15 @@ def _edge_phases(rob, ob, gamma, q_max):
 
 
 @njit(cache=True)
+def _push(st, n, a, b, fa, ga, fb, gb, m):
+    """Put the interval [a, b] (distances fa, fb and slopes ga, gb at its ends, curvature bound
+    m) on the search stack ``st`` at row n; returns n + 1."""
+    st[n, 0], st[n, 1], st[n, 2], st[n, 3] = a, b, fa, ga
+    st[n, 4], st[n, 5], st[n, 6] = fb, gb, m
+    return n + 1
+
+
+@njit(cache=True)
 def _edge_start(rob, ob, e, ph, st, own, own_t):
     """Evaluate the phase ends of one edge, push the phase intervals on ``st``."""
     ts, ms = ph
@@ -233,9 +242,7 @@ def _edge_start(rob, ob, e, ph, st, own, own_t):
             fb, gb = _edge_eval(tb, rob, ob, e)
             if fb < own:
                 own, own_t = fb, tb
-            st[n, 0], st[n, 1], st[n, 2], st[n, 3] = ta, tb, fa, ga
-            st[n, 4], st[n, 5], st[n, 6] = fb, gb, ms[k]
-            n += 1
+            n = _push(st, n, ta, tb, fa, ga, fb, gb, ms[k])
             ta, fa, ga = tb, fb, gb
     return n, own, own_t
 
@@ -275,17 +282,10 @@ def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
         fm, gm = _edge_eval(tm, rob, ob, e)
         if fm < own:
             own, own_t = fm, tm
-        # the half with the lower end is searched first (pushed last)
-        lo_first = fa <= fb
-        for k in range(2):
-            left = (k == 1) == lo_first
-            if left:
-                st[n, 0], st[n, 1], st[n, 2], st[n, 3] = a, tm, fa, ga
-                st[n, 4], st[n, 5], st[n, 6] = fm, gm, m
-            else:
-                st[n, 0], st[n, 1], st[n, 2], st[n, 3] = tm, b, fm, gm
-                st[n, 4], st[n, 5], st[n, 6] = fb, gb, m
-            n += 1
+        if fa <= fb:       # the half with the lower end is searched first (pushed last)
+            n = _push(st, _push(st, n, tm, b, fm, gm, fb, gb, m), a, tm, fa, ga, fm, gm, m)
+        else:
+            n = _push(st, _push(st, n, a, tm, fa, ga, fm, gm, m), tm, b, fm, gm, fb, gb, m)
     return own, own_t, True
 
 
@@ -322,11 +322,7 @@ def _edge_first_below(rob, ob, e, ph, level, t_first, st):
             return -1.0
         tm = 0.5 * (a + b)
         fm, gm = _edge_eval(tm, rob, ob, e)
-        st[n, 0], st[n, 1], st[n, 2], st[n, 3] = tm, b, fm, gm
-        st[n, 4], st[n, 5], st[n, 6] = fb, gb, m
-        st[n + 1, 0], st[n + 1, 1], st[n + 1, 2], st[n + 1, 3] = a, tm, fa, ga
-        st[n + 1, 4], st[n + 1, 5], st[n + 1, 6] = fm, gm, m
-        n += 2
+        n = _push(st, _push(st, n, tm, b, fm, gm, fb, gb, m), a, tm, fa, ga, fm, gm, m)
     return t_first
 
 
