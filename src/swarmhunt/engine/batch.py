@@ -15,7 +15,7 @@ import numpy as np
 
 from .loop import (
     CLK_CAPTURE, CLK_CONTACTS, CLK_PERIOD, control, run_batch_parallel, run_batch_serial, step,
-    call_kernel, switches,
+    call_kernel, world_switches,
 )
 from .state import STATE_RECORDS, Config, WorldState, new_records, stack
 from .metrics import RECORDED_METRICS
@@ -193,8 +193,7 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     any_faults = any(w.has_faults for w in worlds)
     rec = new_records(m, rows, W, any_faults) if record else new_records(0, 0)
     kernel = run_batch_parallel if parallel else run_batch_serial
-    sw = switches(cfg.sid, worlds[0].obstacles.count, any_faults,
-                  m + len(worlds[0].geometry.pts_body))
+    sw = world_switches(worlds[0], any_faults, cfg.sid)
     disable = base.on_collision == "disable"
     k, interrupted = 0, False
     progress, close_bar = _progress_bar(progress, f"{base.name}: {W} worlds", total)

@@ -633,10 +633,10 @@ def switches(sid, n_obstacles, faults, n_objects):
 GENERAL = (MIXED, True, True, True)
 
 
-def world_switches(world, faults):
-    """:func:`switches` of the worlds that share ``world``'s geometry and strategy ids (its
-    ``config.sid`` may be a stacked batch's)."""
-    return switches(world.config.sid, world.obstacles.count, faults,
+def world_switches(world, faults, sid=None):
+    """:func:`switches` of ``world`` or of a batch of worlds that share its geometry and robot
+    count: ``sid``, their strategy ids (default the world's own)."""
+    return switches(world.config.sid if sid is None else sid, world.obstacles.count, faults,
                     world.state.pose.shape[1] + world.geometry.pts_body.shape[0])
 
 
