@@ -165,7 +165,8 @@ def test_cli_on_a_scheduler_address(here, cluster, tmp_path):
 
 def test_local_worker_killed(long_reference, tmp_path):
     """A local worker process that dies breaks the pool: the chunks it and its pool held are
-    recorded as failed, a fresh pool runs the rest, and a rerun completes the study."""
+    recorded as failed, a fresh pool runs the rest, and a rerun completes the study. The pool
+    breaks before the runner's next submit (which then raises BrokenProcessPool itself)."""
     import psutil
 
     killed = []
@@ -178,6 +179,8 @@ def test_local_worker_killed(long_reference, tmp_path):
                    if p.pid not in before and "spawn_main" in " ".join(p.cmdline())]
         assert workers, "no worker process found"
         workers[0].kill()
+        workers[0].wait(timeout=30)
+        time.sleep(1.0)      # the pool sees the death before the runner submits again (CI's race)
         killed.append(workers[0].pid)
 
     res = rn.run_study(LONG, tmp_path, workers=2, progress=kill_a_worker)

@@ -353,14 +353,35 @@ def _run_processes(exp, chunks, workers, finished, failed):
     pool = new_pool()
     pending: dict = {}
     queue = iter(chunks)
-    try:
-        def top_up():
-            while len(pending) < 2 * workers:
-                chunk = next(queue, None)
-                if chunk is None:
-                    return
-                pending[pool.submit(run_chunk, _payload(exp, chunk, parallel=False))] = chunk
 
+    def restart():
+        # the pool is broken: each future it held ends (a result or BrokenProcessPool)
+        nonlocal pool
+        for fut in list(pending):
+            chunk = pending.pop(fut)
+            try:
+                finished(chunk, fut.result())
+            except Exception as e:
+                failed(chunk, e)
+        pool.shutdown(wait=True)
+        pool = new_pool()
+
+    def submit(chunk):
+        payload = _payload(exp, chunk, parallel=False)
+        try:
+            pending[pool.submit(run_chunk, payload)] = chunk
+        except cf.process.BrokenProcessPool:     # it broke after the last wait returned
+            restart()
+            pending[pool.submit(run_chunk, payload)] = chunk
+
+    def top_up():
+        while len(pending) < 2 * workers:
+            chunk = next(queue, None)
+            if chunk is None:
+                return
+            submit(chunk)
+
+    try:
         top_up()
         while pending:
             done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
@@ -377,14 +398,7 @@ def _run_processes(exp, chunks, workers, finished, failed):
                 else:
                     finished(chunk, result)
             if broken:
-                for fut in list(pending):
-                    chunk = pending.pop(fut)
-                    try:
-                        finished(chunk, fut.result())
-                    except Exception as e:
-                        failed(chunk, e)
-                pool.shutdown(wait=True)
-                pool = new_pool()
+                restart()
             top_up()
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
