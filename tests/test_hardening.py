@@ -154,7 +154,7 @@ def test_record_every_keeps_every_nth_row_and_the_same_metrics():
 
 def test_stop_between_chunks_keeps_a_consistent_prefix(tmp_path):
     calls = []
-    run = simulate("paper-sim1", periods=100_000, stop_on_capture=False,
+    run = simulate("paper-sim1", periods=10_000_000, stop_on_capture=False,
                    stop=lambda: len(calls) > 3 or calls.append(1))
     m = run.metrics
     k = m["last_period"]

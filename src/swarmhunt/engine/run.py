@@ -22,9 +22,10 @@ from ..world.faults import fault_config, fault_streams
 from ..model.prey import PREY_MODE_NAMES, PREY_X, PREY_Y
 from ..world.scenario import Scenario, load_scenario, validate_scenario
 
-# Periods per compiled call at first; the chunk doubles while a call takes under
-# CHUNK_SECONDS, so a progress bar moves and Ctrl-C (``stop``) is answered within about that.
-FIRST_CHUNK = 25
+# Periods per compiled call at first; each later call runs as many periods as the last one's
+# rate says fit in CHUNK_SECONDS, so a progress bar moves and Ctrl-C (``stop``) is answered
+# within about that, and a short run is not split into many calls (each costs ~25-60 µs).
+FIRST_CHUNK = 1
 CHUNK_SECONDS = 0.2
 # Record rows allocated at first; the record arrays double when the run needs more
 # (amortised), and are trimmed at the end: memory follows the periods run, not max_periods.
@@ -137,6 +138,9 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
                 stopped_by = why if isinstance(why, str) else "stop"
                 break
             k_stop = min(k + chunk, total)
+            if record:        # records grow by doubling once full: memory follows the run
+                cap = rec.plan.shape[1]
+                k_stop = min(k_stop, (cap if k < cap * every else 2 * cap) * every)
             rows = -(-k_stop // every)
             if record and rows > rec.plan.shape[1]:
                 try:
@@ -145,9 +149,8 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
                     stopped_by = "MemoryError"
                     break
             t0 = time.perf_counter()
-            step(world, k_stop, stop_on_capture, rec, disable, every)
-            if time.perf_counter() - t0 < CHUNK_SECONDS / 2:
-                chunk *= 2
+            ran = step(world, k_stop, stop_on_capture, rec, disable, every) - k
+            chunk = max(1, int(ran * CHUNK_SECONDS / max(time.perf_counter() - t0, 1e-6)))
             if progress:
                 progress(int(world.clock[CLK_PERIOD]), total)
     except KeyboardInterrupt:
