@@ -105,8 +105,8 @@ def bench_engine(scenario, worlds, steps, repeats):
     env.reset(seed=0)
     w = env.worlds
     k = {"k": 1}
-    sw = switches(w.config.sid, len(w.geometry.obs_kind), False,
-                  w.state.pose.shape[1] + len(w.geometry.pts_body))
+    m = w.state.pose.shape[1]
+    sw = switches(w.config.sid, len(w.geometry.obs_kind), False, m, m + len(w.geometry.pts_body))
     run_batch_serial(w.state, w.geometry, w.config, _EMPTY_RECORD, control(1, False), *sw)
 
     def run(n):

@@ -35,9 +35,9 @@ def main(name="paper-sim1", worlds=2000, periods=300):
         ws = [make_world(base.with_changes(seed=s), s, 64) for s in range(worlds)]
         st = B.stack([w.state for w in ws], WorldState)
         cfg = B.stack([w.config for w in ws], Config)
-        n_objects = len(base.robots) + len(ws[0].geometry.pts_body)
-        return st, ws[0].geometry, cfg, switches(cfg.sid, ws[0].obstacles.count, False,
-                                                 n_objects)
+        m = len(base.robots)
+        return st, ws[0].geometry, cfg, switches(cfg.sid, ws[0].obstacles.count, False, m,
+                                                 m + len(ws[0].geometry.pts_body))
 
     def timed(kernel):
         def run():

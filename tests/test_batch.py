@@ -85,6 +85,37 @@ def _grid_vs_brute(pose, pts, s_r):
         nearest_two_grid(j, pose, s_r, grid, cs, items, cell_xy, b_i, b_d)
     assert np.array_equal(a_i, b_i)
     assert np.array_equal(a_d, b_d)
+    assert np.array_equal(a_i, _reference_two(pose, pts, s_r)[0])
+    assert np.array_equal(a_d, _reference_two(pose, pts, s_r)[1])
+
+
+def _reference_two(pose, pts, s_r):
+    """Sec 3.1 the plain way: every distance's square root, the two nearest within s_r, ties
+    to the lower id (the searches skip roots of squares that are certainly too far)."""
+    xy = np.vstack([pose[:, :2], pts])
+    ids, dist = np.full((len(pose), 2), -1), np.full((len(pose), 2), np.inf)
+    for j in range(len(pose)):
+        dx, dy = xy[:, 0] - pose[j, 0], xy[:, 1] - pose[j, 1]
+        d = np.sqrt(dx * dx + dy * dy)
+        d[j] = np.inf
+        order = [i for i in np.lexsort((np.arange(len(d)), d)) if d[i] <= s_r][:2]
+        ids[j, :len(order)], dist[j, :len(order)] = order, d[order]
+    return ids, dist
+
+
+def test_sensing_is_exact_at_near_ties_and_the_sensing_radius():
+    # points a few ulps apart around the second-nearest distance and at s_r, at every scale
+    # from 1e-160 L to 1e150 L: skipping a square root must never change the pick
+    eps = np.finfo(float).eps
+    for r in (1e-160, 1e-20, 1.0, 3.7, 1e150):
+        k = np.arange(6, -7, -1)              # each next point an ulp or two nearer
+        a = np.linspace(0, 2 * np.pi, len(k), endpoint=False)
+        rad = r * (1 + k * eps)
+        ring = np.column_stack([rad * np.cos(a), rad * np.sin(a)])
+        pts = np.vstack([ring, ring[::-1], [[r, 0.0], [0.0, -r]]])   # duplicates: id ties
+        pose = np.array([[0.0, 0.0, 0.0], [100 * r, 0.0, 0.0]])
+        for s_r in (r, r * (1 + eps), r * (1 - eps), float(np.hypot(*ring[9])), 10 * r):
+            _grid_vs_brute(pose, pts, s_r)
 
 
 @pytest.mark.parametrize("seed", range(6))

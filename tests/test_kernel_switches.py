@@ -36,7 +36,7 @@ def test_specialised_kernel_equals_the_general_one(case, monkeypatch):
     sc = "paper-sim1"
     want = (SVF, None, None, None)
     if case == "sim2":
-        sc, want = "paper-sim2", (SVF, True, None, True)
+        sc, want = "paper-sim2", (SVF, True, None, None)   # 8 robots: no grid
     elif case == "pursuit":
         kw["strategy"], want = "pursuit", (PURSUIT, None, None, None)
     elif case == "faults":
@@ -57,7 +57,7 @@ def test_specialised_kernel_equals_the_general_one(case, monkeypatch):
 
 def test_a_mixed_batch_dispatches_at_run_time(monkeypatch):
     monkeypatch.delenv("SWARMHUNT_KERNELS", raising=False)
-    assert switches(np.array([SVF, PURSUIT]), 0, False, 12)[0] == MIXED
+    assert switches(np.array([SVF, PURSUIT]), 0, False, 12, 12)[0] == MIXED
     args = dict(seeds=[0, 1], periods=60, strategies=["svf", "pursuit"], parallel=False)
     a = swarmhunt.simulate_batch("paper-sim1", **args)
     monkeypatch.setenv("SWARMHUNT_KERNELS", "general")
@@ -67,6 +67,6 @@ def test_a_mixed_batch_dispatches_at_run_time(monkeypatch):
 
 def test_general_switch(monkeypatch):
     monkeypatch.setenv("SWARMHUNT_KERNELS", "general")
-    assert switches(np.array([SVF]), 0, False, 12) == GENERAL
+    assert switches(np.array([SVF]), 0, False, 12, 12) == GENERAL
     monkeypatch.delenv("SWARMHUNT_KERNELS")
-    assert switches(np.array([SVF]), 0, False, 12) == (SVF, None, None, None)
+    assert switches(np.array([SVF]), 0, False, 12, 12) == (SVF, None, None, None)

@@ -24,7 +24,7 @@ from ..world.collisions import (
     N_SAMPLES, is_moving, pair_contact_time, prey_obstacle_clearance, robot_obstacle_clearance,
 )
 from ..model.forces import dagl
-from ..world.geometry import body_to_world, obstacle_distance
+from ..world.geometry import body_frame, obstacle_distance
 from ..world.obstacles import build_obstacles
 from ..model.motion import (
     min_distance_cs, plan_period, pose_at, travel, turn_time, turned_angle,
@@ -39,7 +39,7 @@ from ..model.prey import (
     PREY_Y, next_uniform, prey_advance, prey_decide, prey_move,
 )
 from ..model.sensing import (
-    GRID_MIN_OBJECTS, object_kind, object_position, robots_near, sense_all,
+    object_kind, object_position, robots_near, sense_all, uses_grid,
 )
 from ..model.svf import (
     N_TERMS, T_DIST, T_FAB, T_SIGA, T_SIGB, robot_decide_at, svf_terms, svf_terms_at,
@@ -180,12 +180,18 @@ def _add_contact(contacts, clock, k, t, robot, other_kind, other, clearance):
 @njit(cache=True)
 def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
     """Moving obstacles' boundary points at time t (exact motion), and each obstacle's point
-    nearest the prey (eq 6's obstacle terms)."""
+    nearest the prey (eq 6's obstacle terms). One frame (cos, sin) per run of an obstacle's
+    points: the same numbers as ``body_to_world`` point by point."""
     verts, part_start, part_closed, obs_part_start, motion = geo
+    last, fx, fy, c, s = -1, 0.0, 0.0, 1.0, 0.0
     for i in range(pts.shape[0]):
         o = pts_obs[i]
         if is_moving(motion, o):
-            pts[i, 0], pts[i, 1] = body_to_world(pts_body[i, 0], pts_body[i, 1], motion, o, t)
+            if o != last:
+                fx, fy, c, s = body_frame(motion, o, t)
+                last = o
+            bx, by = pts_body[i, 0], pts_body[i, 1]
+            pts[i, 0], pts[i, 1] = fx + c * bx - s * by, fy + s * bx + c * by
     for o in range(obs_near.shape[0]):
         d, qx, qy = obstacle_distance(prey[PREY_X], prey[PREY_Y], o, verts, part_start,
                                       part_closed, obs_part_start, motion, t)
@@ -374,7 +380,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     ``obstacles`` and ``faults``, None when no world has any (their code is pruned) or True
     (the code then runs as the run-time data say: obstacles present, ``ctl.faults``);
     ``grid_on``, None when the worlds are too small for the neighbour grid (its code is pruned)
-    or True (the grid is then used when the world reaches ``GRID_MIN_OBJECTS`` objects).
+    or True (the grid is then used where :func:`~swarmhunt.model.sensing.uses_grid` says).
     The results do not depend on the switches, only the compiled code does.
 
     Records state k and period k in row k // rec_every of the world's records when
@@ -408,7 +414,7 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     trav = np.empty(m)
     hcs = np.empty((m, 2))
     prey_dist = np.empty(N_SAMPLES + 1)
-    use_grid = n_all >= GRID_MIN_OBJECTS
+    use_grid = uses_grid(m, n_all)
     if grid_on is None:                  # (the caller says no world here reaches it)
         use_grid = False
     g_n = n_all if use_grid else 0
@@ -610,10 +616,11 @@ def control(k_stop, stop_on_capture, disable_on_contact=False, record=False, rec
                    int(rec_every), bool(faults))
 
 
-def switches(sid, n_obstacles, faults, n_objects):
+def switches(sid, n_obstacles, faults, n_robots, n_objects):
     """The compile-time switches of :func:`run_world` for worlds whose strategy ids are
     ``sid`` (an int array), with ``n_obstacles`` obstacles, ``faults`` whether any world has
-    faults, ``n_objects`` robots + obstacle boundary points per world: (the common strategy
+    faults, ``n_robots`` robots and ``n_objects`` robots + obstacle boundary points per
+    world: (the common strategy
     id or MIXED, then True or None for obstacles, faults and the neighbour grid). Each
     distinct combination is its own compiled kernel (cached on disk like the others), so a
     first run compiles only its strategy and only the obstacle, fault and grid code it
@@ -625,7 +632,7 @@ def switches(sid, n_obstacles, faults, n_objects):
     ids = np.unique(np.asarray(sid))
     kind = int(ids[0]) if len(ids) == 1 else MIXED
     return (kind, (True if n_obstacles > 0 else None), (True if faults else None),
-            (True if n_objects >= GRID_MIN_OBJECTS else None))
+            (True if uses_grid(n_robots, n_objects) else None))
 
 
 # The one kernel that runs anything (every strategy, obstacle, fault and grid code compiled
@@ -636,8 +643,9 @@ GENERAL = (MIXED, True, True, True)
 def world_switches(world, faults, sid=None):
     """:func:`switches` of ``world`` or of a batch of worlds that share its geometry and robot
     count: ``sid``, their strategy ids (default the world's own)."""
+    m = world.state.pose.shape[1]
     return switches(world.config.sid if sid is None else sid, world.obstacles.count, faults,
-                    world.state.pose.shape[1] + world.geometry.pts_body.shape[0])
+                    m, m + world.geometry.pts_body.shape[0])
 
 
 def call_kernel(kernel, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):

@@ -32,7 +32,7 @@ from ..model.params import (
 )
 from ..model.prey import PREY_PREV_X, PREY_PREV_Y, PREY_X, PREY_Y
 from ..model.sensing import (
-    GRID_MIN_OBJECTS, object_kind, object_position, sense_all,
+    object_kind, object_position, sense_all, uses_grid,
 )
 from ..model.svf import T_DIST, T_YX, T_YY, svf_terms
 
@@ -101,7 +101,7 @@ def observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacin
         if fb[j, FB_DISABLED] == LOSS_VANISH:
             gone[j] = 1
             any_gone = True
-    use_grid = n_all >= GRID_MIN_OBJECTS
+    use_grid = uses_grid(m, n_all)
     g_n = n_all if use_grid else 0
     sense_all(pose, pts, g.pts_kind, s_r, use_grid, np.empty(4 * g_n + 17, dtype=np.int64),
               np.empty(g_n, dtype=np.int64), np.empty(g_n, dtype=np.int64), np.empty((g_n, 2)),

@@ -21,6 +21,17 @@ KIND_DYNAMIC = 3
 
 
 @njit(cache=True)
+def _far_sq(d1, s_r):
+    """A bound on squared distances: an object with dx² + dy² above it is, after the square
+    root, certainly farther than min(d1, s_r) (L), strictly, so the searches skip its square
+    root and comparisons and still pick exactly what they would with them (the margin 1e-10
+    covers the roundings of the square, the bound and the root; below 1e-150 L, where squares
+    lose precision, nothing is skipped)."""
+    b = min(d1, s_r)
+    return b * b * (1.0 + 1e-10) if b > 1e-150 else math.inf
+
+
+@njit(cache=True)
 def nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist, gone=None):
     """Sec 3.1: ids and distances of robot j's two nearest objects within s_r (L, > 0).
 
@@ -33,6 +44,7 @@ def nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist, gone=None):
     xj, yj = pose[j, 0], pose[j, 1]
     i0, i1 = -1, -1
     d0, d1 = math.inf, math.inf
+    far = _far_sq(d1, s_r)
     for i in range(m + pts.shape[0]):
         if i == j or (gone is not None and i < m and gone[i] != 0):
             continue
@@ -40,14 +52,19 @@ def nearest_two(j, pose, pts, pts_kind, s_r, nbr, nbr_dist, gone=None):
             dx, dy = pose[i, 0] - xj, pose[i, 1] - yj
         else:
             dx, dy = pts[i - m, 0] - xj, pts[i - m, 1] - yj
-        d = math.sqrt(dx * dx + dy * dy)
+        dsq = dx * dx + dy * dy
+        if dsq > far:
+            continue
+        d = math.sqrt(dsq)
         if d > s_r:
             continue
         if d < d0:
             i1, d1 = i0, d0
             i0, d0 = i, d
+            far = _far_sq(d1, s_r)
         elif d < d1:
             i1, d1 = i, d
+            far = _far_sq(d1, s_r)
     nbr[j, 0], nbr[j, 1] = i0, i1
     nbr_dist[j, 0], nbr_dist[j, 1] = d0, d1
 
@@ -72,9 +89,20 @@ def object_kind(i, m, pts_kind):
 
 
 # --- uniform grid (counting sort) for large worlds ----------------------------------------
-# Worlds with at least this many objects (robots + boundary points) use the grid; it returns
-# exactly what the brute-force search returns (same distances, ties to the lower id).
+# Worlds with at least this many objects (robots + boundary points) and this many robots use
+# the grid; it returns exactly what the brute-force search returns (same distances, ties to
+# the lower id). Building it costs ~8 ns an object and a brute-force pair ~1 ns, so a few
+# robots among many boundary points (paper-sim2: 8 among 524) sense faster without it
+# (measured: the grid pays from about 8-12 robots, docs/performance.md).
 GRID_MIN_OBJECTS = 256
+GRID_MIN_ROBOTS = 12
+
+
+@njit(cache=True)
+def uses_grid(m, n_all):
+    """Whether a world of ``m`` robots and ``n_all`` objects (robots + boundary points)
+    senses and searches robot pairs through the grid."""
+    return n_all >= GRID_MIN_OBJECTS and m >= GRID_MIN_ROBOTS
 
 
 @njit(cache=True)
@@ -137,6 +165,7 @@ def nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr, nbr_di
     cy = min(int((yj - y0) / h), ny - 1)
     i0, i1 = -1, -1
     d0, d1 = math.inf, math.inf
+    far = _far_sq(d1, s_r)
     r = 0
     rmax = max(max(cx, nx - 1 - cx), max(cy, ny - 1 - cy))
     while r <= rmax:
@@ -154,14 +183,19 @@ def nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr, nbr_di
                         if i == j or (gone is not None and i < m and gone[i] != 0):
                             continue
                         dx, dy = cell_xy[q, 0] - xj, cell_xy[q, 1] - yj
-                        d = math.sqrt(dx * dx + dy * dy)
+                        dsq = dx * dx + dy * dy
+                        if dsq > far:
+                            continue
+                        d = math.sqrt(dsq)
                         if d > s_r:
                             continue
                         if d < d0 or (d == d0 and i < i0):
                             i1, d1 = i0, d0
                             i0, d0 = i, d
+                            far = _far_sq(d1, s_r)
                         elif d < d1 or (d == d1 and i < i1):
                             i1, d1 = i, d
+                            far = _far_sq(d1, s_r)
                 gx += step
         # every unsearched object lies outside the searched block of cells, at least this far
         # from robot j (strict test: ties must go to the lower id, as in the brute force)
