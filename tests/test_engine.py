@@ -57,6 +57,11 @@ def test_recorded_end_pose_is_the_closed_form_pose_at_gamma():
     assert np.allclose(mid[3], pose_at(*run.robot_pose[5, 3], *p, 40.0, 8.0, 180.0, gamma / 2))
     with pytest.raises(ValueError, match="t = "):
         run.poses_at(5, 2 * gamma)
+    thin = simulate("paper-sim1", seed=2, periods=30, stop_on_capture=False, record_every=7)
+    for k in (0, 14, 28):                 # a thinned run takes periods, not rows
+        assert np.array_equal(thin.poses_at(k, gamma / 3), run.poses_at(k, gamma / 3))
+    with pytest.raises(ValueError, match="multiples of record_every = 7 in 0..28"):
+        thin.poses_at(15, 0.0)
 
 
 def test_recorded_min_distance_not_above_any_sampled_instant():

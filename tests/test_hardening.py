@@ -152,6 +152,20 @@ def test_record_every_keeps_every_nth_row_and_the_same_metrics():
         simulate("paper-sim1", record_every=0)
 
 
+def test_chunks_follow_the_world_size_and_the_rate(monkeypatch):
+    calls = []
+    real = run_mod.step
+    monkeypatch.setattr(run_mod, "step",
+                        lambda w, k_stop, *a: calls.append(k_stop) or real(w, k_stop, *a))
+    ref = simulate("paper-sim1", periods=300, stop_on_capture=False, record=False)
+    assert calls == [300]            # 10^6 / (12 robots × 12 objects) periods: one call
+    calls.clear()
+    monkeypatch.setattr(run_mod, "FIRST_CHUNK_PAIRS", 1)           # as a huge world would
+    run = simulate("paper-sim1", periods=300, stop_on_capture=False, record=False)
+    assert calls[0] == 1 and calls[-1] == 300 and len(calls) <= 4   # then by the rate
+    assert np.array_equal(run.final_pose, ref.final_pose) and run.metrics == ref.metrics
+
+
 def test_stop_between_chunks_keeps_a_consistent_prefix(tmp_path):
     calls = []
     run = simulate("paper-sim1", periods=10_000_000, stop_on_capture=False,

@@ -22,10 +22,13 @@ from ..world.faults import fault_config, fault_streams
 from ..model.prey import PREY_MODE_NAMES, PREY_X, PREY_Y
 from ..world.scenario import Scenario, load_scenario, validate_scenario
 
-# Periods per compiled call at first; each later call runs as many periods as the last one's
-# rate says fit in CHUNK_SECONDS, so a progress bar moves and Ctrl-C (``stop``) is answered
-# within about that, and a short run is not split into many calls (each costs ~25-60 µs).
-FIRST_CHUNK = 1
+# The first compiled call runs FIRST_CHUNK_PAIRS / (robots × objects) periods, at least one:
+# robot-object pairs cost 1-30 ns each (a 12-robot world ~30 ns: its per-robot work
+# dominates), so that call takes at most about 0.03 s after compiling, and a short run of a
+# small world is one call. Each later call runs as many periods as the last one's rate says
+# fit in CHUNK_SECONDS, so a progress bar moves and Ctrl-C (``stop``) is answered within
+# about that, and a run is not split into many calls (each costs ~25-60 µs of Python).
+FIRST_CHUNK_PAIRS = 1_000_000
 CHUNK_SECONDS = 0.2
 # Record rows allocated at first; the record arrays double when the run needs more
 # (amortised), and are trimmed at the end: memory follows the periods run, not max_periods.
@@ -127,7 +130,9 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
     rec = new_record(len(scenario.robots), min(need, FIRST_RECORD_ROWS),
                      world.has_faults) if record else None
     disable = scenario.on_collision == "disable"
-    chunk, stopped_by = FIRST_CHUNK, None
+    m = len(scenario.robots)
+    chunk = max(1, FIRST_CHUNK_PAIRS // max(1, m * (m + len(world.geometry.pts_body))))
+    stopped_by = None
     try:
         while True:
             k = int(world.clock[CLK_PERIOD])
@@ -320,15 +325,20 @@ class Run:
                                                      enumerate(self.scenario.obstacles)])
 
     def poses_at(self, period: int, t: float) -> np.ndarray:
-        """Exact robot poses (m, 3) at time t ∈ [0, Γ] into ``period`` (closed form)."""
+        """Exact robot poses (m, 3) at time t ∈ [0, Γ] (T) into period ``period`` (closed form,
+        eqs 8-11). A thinned run (``record_every`` N > 1) has the plans of every N-th period
+        only: ``period`` must then be a multiple of N."""
         from ..model.motion import poses_at
 
-        if not 0 <= period < self.arrays["plan"].shape[0]:
-            raise ValueError(f"period = {period}: allowed 0..{self.arrays['plan'].shape[0] - 1}")
+        every, rows = self.record_every, self.arrays["plan"].shape[0]
+        if not 0 <= period < rows * every or period % every:
+            allowed = f"0..{rows - 1}" if every == 1 else \
+                f"multiples of record_every = {every} in 0..{(rows - 1) * every}"
+            raise ValueError(f"period = {period}: allowed {allowed}")
         if not 0.0 <= t <= self.scenario.control_period:
             raise ValueError(f"t = {t}: allowed [0, {self.scenario.control_period}]")
-        plan = self.arrays["plan"][period]
-        return poses_at(self.arrays["robot_pose"][period], plan[:, :3],
+        plan = self.arrays["plan"][period // every]
+        return poses_at(self.arrays["robot_pose"][period // every], plan[:, :3],
                         np.minimum(t, plan[:, 3]), self.params)
 
     @property
