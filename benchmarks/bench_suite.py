@@ -222,20 +222,30 @@ def child_single(args, spec):
         out["baseline_periods_per_s"] = pb / tb
         out["baseline_periods"] = pb
         out["ratio"] = out["periods_per_s"] / out["baseline_periods_per_s"]
-        # the same world (seed, periods) through the prange kernel on one thread: the
+        # the same world (seed, periods) through the prange kernel on one thread, in one
+        # call as simulate makes it (simulate_batch calls in BATCH_CHUNK-period blocks): the
         # like-for-like partner of simulate's rate. A batch of many worlds runs each faster
-        # (this seed alone 5.0 µs a period in either kernel, 100 copies of it 4.25 µs each:
-        # likely branch predictors and caches warmed by the worlds before)
+        # (docs/performance.md, session 4: 100 copies of this seed 4.25 µs a world-period)
         import numba
 
+        import swarmhunt.engine.batch as batch_mod
+
         numba.set_num_threads(1)
+        batch_mod.BATCH_CHUNK = 10 ** 9
 
         def par(p):
             return swarmhunt.simulate_batch(sc, seeds=[sc.seed], periods=p, parallel=True,
                                             stop_on_capture=False)
-        per_par, _ = _rate(_best(lambda: par(p_long), repeat), _best(lambda: par(p_short),
-                                                                      repeat), p_long, p_short)
-        out["prange1_same_world_robot_periods_per_s"] = m / per_par
+        # interleaved, many calls each: a call is about 1 ms, and best-of-7 of each side in
+        # turn swung the ratio from 0.84 to 1.00 between two passes on this shared machine
+        best = {f: {p: math.inf for p in (p_long, p_short)} for f in (call, par)}
+        for _ in range(20 if args.quick else 60):
+            for f in (call, par):
+                for p in (p_long, p_short):
+                    best[f][p] = min(best[f][p], _best(lambda: f(p), 1))
+        for f, key in ((call, "simulate"), (par, "prange1")):
+            per_f, _ = _rate(best[f][p_long], best[f][p_short], p_long, p_short)
+            out[f"{key}_same_world_robot_periods_per_s"] = m / per_f
     out["notes"] = sorted(note)
     out["rss_mb"] = _rss_mb()
     return out
@@ -663,13 +673,14 @@ def print_table(results):
         target("serial batch / prange 1 thread (paper-sim1) ≥ 0.95x", s, s >= 0.95, "{:.2f}x")
     r0 = results.get("sim1")
     if r0 and "prange1_same_world_robot_periods_per_s" in r0:
-        s = r0["robot_periods_per_s"] / r0["prange1_same_world_robot_periods_per_s"]
+        s = (r0["simulate_same_world_robot_periods_per_s"]
+             / r0["prange1_same_world_robot_periods_per_s"])
         target("single-world simulate / prange 1 thread, the same world, robot-periods/s "
                "≥ 0.95x", s, s >= 0.95, "{:.2f}x")
     if r0 and r2 and "robot_periods_per_s" in r0 and "robot_periods_per_s" in r2:
         s = r0["robot_periods_per_s"] / r2["robot_periods_per_s"]
         lines.append(f"  (one world by simulate / a world of the 10,000-world prange batch: "
-                     f"{s:.2f}x; a batch runs each world faster)")
+                     f"{s:.2f}x: other worlds, and each side timed best of 7 in turn)")
     r = results.get("setup-1m")
     if r and "world_setup_s" in r:
         target("set-up of a 1M-robot world ≤ 2 s", r["world_setup_s"], r["world_setup_s"] <= 2,

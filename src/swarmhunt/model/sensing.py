@@ -91,11 +91,12 @@ def object_kind(i, m, pts_kind):
 # --- uniform grid (counting sort) for large worlds ----------------------------------------
 # Worlds with at least this many objects (robots + boundary points) and this many robots use
 # the grid; it returns exactly what the brute-force search returns (same distances, ties to
-# the lower id). Building it costs ~8 ns an object and a brute-force pair ~1 ns, so a few
-# robots among many boundary points (paper-sim2: 8 among 524) sense faster without it
-# (measured: the grid pays from about 8-12 robots, docs/performance.md).
+# the lower id). Building it costs ~7.5 ns an object and a brute-force pair ~1 ns, so a few
+# robots among many boundary points sense faster without it: with robots spread at random
+# the two cost the same at about 8 robots, from 250 to 5,000 points; paper-sim2's 8 robots,
+# gathered near the prey among 524 points, sense 1.7x faster without (docs/performance.md).
 GRID_MIN_OBJECTS = 256
-GRID_MIN_ROBOTS = 12
+GRID_MIN_ROBOTS = 10
 
 
 @njit(cache=True)

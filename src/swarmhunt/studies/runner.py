@@ -341,8 +341,9 @@ def _run_here(exp, chunks, finished, failed):
 
 def _run_processes(exp, chunks, workers, finished, failed):
     """Chunks on ``workers`` spawned processes, at most 2 per worker queued at a time. A worker
-    that dies (killed, out of memory) breaks the pool: the chunks it held are recorded as
-    failed (a rerun retries them) and a fresh pool runs the rest."""
+    that dies (killed, out of memory) breaks the pool: every chunk queued in it that had not
+    finished (up to 2 per worker, started or not) is recorded as failed (a rerun retries
+    them) and a fresh pool runs the rest."""
     import concurrent.futures as cf
     import multiprocessing as mp
 
@@ -372,7 +373,10 @@ def _run_processes(exp, chunks, workers, finished, failed):
             pending[pool.submit(run_chunk, payload)] = chunk
         except cf.process.BrokenProcessPool:     # it broke after the last wait returned
             restart()
-            pending[pool.submit(run_chunk, payload)] = chunk
+            try:
+                pending[pool.submit(run_chunk, payload)] = chunk
+            except Exception as e:               # a fresh pool that cannot take work
+                failed(chunk, e)
 
     def top_up():
         while len(pending) < 2 * workers:
