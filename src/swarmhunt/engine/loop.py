@@ -215,16 +215,22 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
         s_max = max(s_max, trav[i])
         hcs[i, 0] = math.cos(pose[i, 2] + plan[i, 0])
         hcs[i, 1] = math.sin(pose[i, 2] + plan[i, 0])
+    # an upper bound on the minimum: any start distance, here the sensed nearest robots'
+    ub = math.inf
+    for j in range(m):
+        for c in range(2):
+            if 0 <= nbr[j, c] < m and not (any_gone and gone[j] != 0):
+                ub = min(ub, nbr_dist[j, c])
     reach = math.inf
-    if grid_code is not None and use_grid:   # an upper bound on the minimum: any start distance
-        ub = math.inf
+    if grid_code is not None and use_grid:
         if m >= 2 and not any_gone:
-            ub = math.sqrt((pose[0, 0] - pose[1, 0]) ** 2 + (pose[0, 1] - pose[1, 1]) ** 2)
-        for j in range(m):
-            for c in range(2):
-                if 0 <= nbr[j, c] < m and not (any_gone and gone[j] != 0):
-                    ub = min(ub, nbr_dist[j, c])
+            ub = min(ub, math.sqrt((pose[0, 0] - pose[1, 0]) ** 2
+                                   + (pose[0, 1] - pose[1, 1]) ** 2))
         reach = max(ub, 2.0 * radius) + 2.0 * s_max
+    # pairs that cannot come closer than it are not searched. (Sensing's distance of the pair
+    # may differ from this loop's by an ulp, hence the margin: a skipped pair could never
+    # have lowered ``best`` or made a contact, so results are the same as searching all.)
+    skip = ub * (1.0 + 1e-12)
     for i in range(m):
         si = trav[i]
         n = m - i - 1
@@ -242,7 +248,7 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
             d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
             if d0 < best:
                 best = d0
-            if d0 - si - trav[j] < max(best, 2.0 * radius):
+            if d0 - si - trav[j] < max(min(best, skip), 2.0 * radius):
                 d = min_distance_cs(pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i, 1],
                                     plan[i, 2], pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1],
                                     plan[j, 1], plan[j, 2], gamma, a_m, max(best, 2.0 * radius))
