@@ -245,10 +245,20 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
             j = cand[q] if use_i_grid else i + 1 + q
             if any_gone and (gone[i] != 0 or gone[j] != 0):
                 continue
-            d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
+            dx, dy = pose[i, 0] - pose[j, 0], pose[i, 1] - pose[j, 1]
+            d0 = math.sqrt(dx ** 2 + dy ** 2)
             if d0 < best:
                 best = d0
-            if d0 - si - trav[j] < max(min(best, skip), 2.0 * radius):
+            # a lower bound on the pair's distance over the period: its separation along the
+            # start direction n (|r(t)| ≥ r(t)·n; each robot moves straight along its heading
+            # after the turn, up to its travel), less a margin for the roundings
+            low = d0 - si - trav[j]
+            if d0 > 1e-150:
+                ui = (hcs[i, 0] * dx + hcs[i, 1] * dy) / d0
+                uj = (hcs[j, 0] * dx + hcs[j, 1] * dy) / d0
+                low = max(low, d0 + min(0.0, si * ui) - max(0.0, trav[j] * uj)
+                          - 1e-12 * (d0 + si + trav[j]))
+            if low < max(min(best, skip), 2.0 * radius):
                 d = min_distance_cs(pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i, 1],
                                     plan[i, 2], pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1],
                                     plan[j, 1], plan[j, 2], gamma, a_m, max(best, 2.0 * radius))
