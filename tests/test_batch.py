@@ -155,3 +155,51 @@ def test_large_world_uses_the_grid_and_its_minimum_distance_is_exact():
         brute = min(min_distance_in_period(*p[a], pl[a], *p[b], pl[b], 0.45, 40.0)
                     for a in range(n) for b in range(a + 1, n) if d0[a, b] < d0[i, j] + 2.0)
         assert run.min_robot_distance[k] == brute
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_pair_search_equals_solving_every_pair(seed):
+    # the engine's culled pair search (eq 12-16 minimum over the period, robot contacts)
+    # against every pair solved without a cutoff, on crowded worlds with random plans
+    from swarmhunt.engine.loop import _period_min_distance
+    from swarmhunt.engine.run import make_world
+    from swarmhunt.engine.state import CLK_CONTACTS, C_OTHER, C_ROBOT
+    from swarmhunt.model.motion import plan_period
+    from swarmhunt.model.params import (P_GAMMA, P_ROBOT_MAX_ACCEL, P_ROBOT_MAX_SPEED,
+                                        P_ROBOT_MAX_TURN_ACCEL, P_ROBOT_MAX_TURN_RATE,
+                                        P_ROBOT_RADIUS, P_ZERO_SPEED)
+    rng = np.random.default_rng(seed)
+    P = make_world(load_scenario("paper-sim1"), 0).config.P[0]
+    g, a_m, w_m, w_am = P[P_GAMMA], P[P_ROBOT_MAX_ACCEL], P[P_ROBOT_MAX_TURN_RATE], \
+        P[P_ROBOT_MAX_TURN_ACCEL]
+    radius = P[P_ROBOT_RADIUS]
+    for trial in range(25):
+        m = int(rng.integers(2, 40))
+        pose = np.column_stack([rng.normal(0, rng.choice([0.5, 2.0, 6.0]), (m, 2)),
+                                rng.uniform(-np.pi, np.pi, m)])
+        plan = np.zeros((m, 4))
+        plan[:, 3] = g
+        for j in range(m):
+            plan[j, :3] = plan_period(pose[j, 2], rng.uniform(-np.pi, np.pi),
+                                      rng.uniform(0, 1.5) * P[P_ROBOT_MAX_SPEED], g, w_m, w_am,
+                                      P[P_ROBOT_MAX_SPEED], a_m, P[P_ZERO_SPEED])
+        nbr, nd = np.empty((m, 2), np.int64), np.empty((m, 2))
+        for j in range(m):
+            nearest_two(j, pose, np.empty((0, 2)), np.empty(0, np.int64), 50.0, nbr, nd)
+        contacts, clock = np.zeros((4096, 6)), np.zeros(8, np.int64)
+        best = _period_min_distance(
+            pose, plan, np.zeros((m, 8), np.int64), nbr, nd, g, a_m, radius, (a_m, w_m, w_am),
+            False, None, (0.0, 0.0, 1.0, 1, 1), np.empty(17, np.int64), np.empty(0, np.int64),
+            np.empty(0, np.int64), contacts, clock, 0, np.full(m, -1.0), np.empty(m),
+            np.empty((m, 2)), np.zeros(m, np.int64), False)
+        want, touching = math.inf, set()
+        for i in range(m):
+            for j in range(i + 1, m):
+                d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
+                d = min_distance_in_period(*pose[i], plan[i, :3], *pose[j], plan[j, :3], g, a_m)
+                want = min(want, d0, d)
+                if d < 2 * radius:
+                    touching.add((i, j))
+        assert best == want
+        got = {(int(c[C_ROBOT]), int(c[C_OTHER])) for c in contacts[:clock[CLK_CONTACTS]]}
+        assert got == touching
