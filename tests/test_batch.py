@@ -85,8 +85,9 @@ def _grid_vs_brute(pose, pts, s_r):
         nearest_two_grid(j, pose, s_r, grid, cs, items, cell_xy, b_i, b_d)
     assert np.array_equal(a_i, b_i)
     assert np.array_equal(a_d, b_d)
-    assert np.array_equal(a_i, _reference_two(pose, pts, s_r)[0])
-    assert np.array_equal(a_d, _reference_two(pose, pts, s_r)[1])
+    ref_i, ref_d = _reference_two(pose, pts, s_r)
+    assert np.array_equal(a_i, ref_i)
+    assert np.array_equal(a_d, ref_d)
 
 
 def _reference_two(pose, pts, s_r):

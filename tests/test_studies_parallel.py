@@ -163,17 +163,20 @@ def test_cli_on_a_scheduler_address(here, cluster, tmp_path):
     assert res.exit_code == 0 and "all 16 episodes already present" in res.output
 
 
-def test_local_worker_killed(long_reference, tmp_path):
+@pytest.mark.parametrize("at", [1, 10])
+def test_local_worker_killed(long_reference, tmp_path, at):
     """A local worker process that dies breaks the pool: the chunks it and its pool held are
     recorded as failed, a fresh pool runs the rest, and a rerun completes the study. The pool
-    breaks before the runner's next submit (which then raises BrokenProcessPool itself)."""
+    breaks before the runner goes on: after chunk 1 of 12 its next submit raises
+    BrokenProcessPool itself; after chunk 10 nothing is left to submit and the wait sees the
+    queued chunks fail."""
     import psutil
 
     killed = []
     before = {p.pid for p in psutil.Process().children(recursive=True)}   # e.g. Dask's workers
 
     def kill_a_worker(state):
-        if killed or state["chunks_done"] != 1:
+        if killed or state["chunks_done"] != at:
             return
         workers = [p for p in psutil.Process().children(recursive=True)
                    if p.pid not in before and "spawn_main" in " ".join(p.cmdline())]

@@ -215,17 +215,17 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
         s_max = max(s_max, trav[i])
         hcs[i, 0] = math.cos(pose[i, 2] + plan[i, 0])
         hcs[i, 1] = math.sin(pose[i, 2] + plan[i, 0])
-    # an upper bound on the minimum: any start distance, here the sensed nearest robots'
+    # an upper bound on the minimum: any start distance (robots 0 and 1's, the sensed
+    # nearest robots')
     ub = math.inf
+    if m >= 2 and not any_gone:
+        ub = math.sqrt((pose[0, 0] - pose[1, 0]) ** 2 + (pose[0, 1] - pose[1, 1]) ** 2)
     for j in range(m):
         for c in range(2):
             if 0 <= nbr[j, c] < m and not (any_gone and gone[j] != 0):
                 ub = min(ub, nbr_dist[j, c])
     reach = math.inf
     if grid_code is not None and use_grid:
-        if m >= 2 and not any_gone:
-            ub = min(ub, math.sqrt((pose[0, 0] - pose[1, 0]) ** 2
-                                   + (pose[0, 1] - pose[1, 1]) ** 2))
         reach = max(ub, 2.0 * radius) + 2.0 * s_max
     # pairs that cannot come closer than it are not searched. (Sensing's distance of the pair
     # may differ from this loop's by an ulp, hence the margin: a skipped pair could never
@@ -252,12 +252,13 @@ def _period_min_distance(pose, plan, fb, nbr, nbr_dist, gamma, a_m, radius, kin,
             # a lower bound on the pair's distance over the period: its separation along the
             # start direction n (|r(t)| ≥ r(t)·n; each robot moves straight along its heading
             # after the turn, up to its travel), less a margin for the roundings
-            low = d0 - si - trav[j]
             if d0 > 1e-150:
                 ui = (hcs[i, 0] * dx + hcs[i, 1] * dy) / d0
                 uj = (hcs[j, 0] * dx + hcs[j, 1] * dy) / d0
-                low = max(low, d0 + min(0.0, si * ui) - max(0.0, trav[j] * uj)
-                          - 1e-12 * (d0 + si + trav[j]))
+                low = d0 + min(0.0, si * ui) - max(0.0, trav[j] * uj) \
+                    - 1e-12 * (d0 + si + trav[j])
+            else:                            # (no start direction: both travels)
+                low = d0 - si - trav[j]
             if low < max(min(best, skip), 2.0 * radius):
                 d = min_distance_cs(pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i, 1],
                                     plan[i, 2], pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1],
