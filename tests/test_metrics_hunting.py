@@ -91,3 +91,68 @@ def test_path_length_equals_the_recorded_displacements():
     assert run.metrics["rotation_total"] == pytest.approx(turn, rel=1e-9)
     assert run.metrics["path_length_max"] == pytest.approx(steps.max())
     assert run.metrics["on_ring_max"] >= run.metrics["on_ring"]
+
+
+def _enclosed_reference(pose, prey, radial, tol):
+    """The per-state definition: bearings of the robots on the band, widest gap < π."""
+    out = []
+    for k in range(len(radial)):
+        band = np.abs(radial[k]) < tol
+        d = pose[k, band, :2] - prey[k, :2]
+        out.append(band.sum() >= 3 and max_gap_rad(np.arctan2(d[:, 1], d[:, 0])) < math.pi)
+    return np.array(out, dtype=bool)
+
+
+@pytest.mark.parametrize("m", [1, 3, 5, 12])
+def test_vectorised_metrics_equal_their_per_state_definitions(m):
+    """enclosed_states and period_rotation (vectorised, issue 25) against the per-state and
+    per-element definitions on random states: bands of 0..m robots, NaN rows of vanished
+    robots, stops before and after the turn ends."""
+    from swarmhunt.engine.metrics import enclosed_states
+
+    rng = np.random.default_rng(m)
+    T = 400
+    pose = rng.normal(scale=3.0, size=(T, m, 3))
+    prey = rng.normal(size=(T, 4))
+    radial = rng.choice([0.0, 0.5 * P.radius_tolerance, 2.0 * P.radius_tolerance],
+                        size=(T, m))
+    radial[rng.random((T, m)) < 0.05] = np.nan
+    got = enclosed_states(pose, prey, radial, P.radius_tolerance)
+    want = _enclosed_reference(pose, prey, radial, P.radius_tolerance)
+    assert got.dtype == bool and np.array_equal(got, want)
+    assert want.any() or m < 3
+    from swarmhunt.engine.metrics import _state_pass
+    pose[rng.random((T, m)) < 0.02] = np.nan                 # vanished robots
+    _, ring, lead = _state_pass(pose, prey, radial, P.radius_tolerance)
+    u = np.stack([np.cos(prey[:, 2]), np.sin(prey[:, 2])], axis=1)
+    ahead = np.einsum("kmi,ki->km", pose[:, :, :2] - prey[:, None, :2], u)
+    assert np.array_equal(lead, np.argmax(ahead, axis=1))
+    assert np.array_equal(ring, np.sum(np.abs(radial) < P.radius_tolerance, axis=1))
+    from swarmhunt.engine.metrics import bearing_steps
+    walk = np.cumsum(rng.normal(scale=1.5, size=(T, m, 3)), axis=0)   # bearings wrap often
+    walk[T // 2:, 0] = np.nan                                          # robot 0 vanishes
+    d = walk[:, :, :2] - prey[:, None, :2]
+    ref_steps = np.diff(np.unwrap(np.arctan2(d[..., 1], d[..., 0]), axis=0), axis=0)
+    assert np.array_equal(bearing_steps(walk, prey), ref_steps, equal_nan=True)
+    plan = np.column_stack([rng.normal(size=T * m), rng.uniform(0, 0.5, T * m),
+                            rng.uniform(0, 1, T * m), rng.uniform(-0.1, 0.6, T * m)])
+    plan = plan.reshape(T, m, 4)
+    w_m, w_am = P.robot_max_turn_rate, P.robot_max_turn_accel
+    rot = period_rotation(plan, 0.45, w_m, w_am)
+    ref = np.abs(plan[..., 0])
+    for idx in np.ndindex(T, m):
+        t_end = min(0.45, plan[idx][3])
+        if t_end < plan[idx][1]:
+            ref[idx] = min(ref[idx], turned_angle(max(t_end, 0.0), w_m, w_am))
+    assert np.array_equal(rot, ref)
+    plan[rng.random((T, m)) < 0.05] = np.nan                  # removed robots' plans
+    a_m = P.robot_max_accel
+    t_turn, v_f = plan[..., 1], plan[..., 2]
+    tau = np.clip(np.minimum(0.45, plan[..., 3]) - t_turn, 0.0, None)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ta = np.where(v_f > 0, v_f / a_m, 0.0)
+    s = np.where(tau <= ta, 0.5 * a_m * tau * tau, 0.5 * v_f * ta + v_f * (tau - ta))
+    assert np.array_equal(period_travel(plan, 0.45, a_m), np.where((v_f > 0) & (tau > 0), s, 0.0))
+    nan_rows = np.isnan(plan[..., 0])
+    rot_nan = period_rotation(plan, 0.45, w_m, w_am)
+    assert np.isnan(rot_nan[nan_rows]).all() and np.array_equal(rot_nan[~nan_rows], rot[~nan_rows])

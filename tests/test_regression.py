@@ -18,6 +18,9 @@ import pytest
 import swarmhunt
 
 DATA = Path(__file__).parent / "data" / "regression_digests.json"
+# The recorded hunting metrics of the same runs, as engine.metrics computed them before it
+# was vectorised (issue 25: a Python loop per state then).
+HUNTING = Path(__file__).parent / "data" / "regression_hunting_metrics.json"
 CASES = [("paper-sim1", 0, 150), ("paper-sim1", 1, 150), ("paper-sim1", 6, 150),
          ("paper-sim2", 0, 400), ("paper-sim2", 3, 400)]
 
@@ -46,3 +49,11 @@ def test_run_matches_stored_digests(name, seed, periods):
     differ = sorted(k for k in stored if stored[k] != got.get(k))
     assert not differ, f"{key}: arrays differ from the stored digests: {differ}"
     assert set(got) == set(stored), f"{key}: recorded arrays changed: {set(got) ^ set(stored)}"
+
+
+@pytest.mark.parametrize("name,seed,periods", CASES)
+def test_hunting_metrics_match_stored_values(name, seed, periods):
+    run = swarmhunt.simulate(name, seed=seed, periods=periods, stop_on_capture=False)
+    stored = json.loads(HUNTING.read_text())[f"{name}/seed{seed}/periods{periods}"]
+    got = {k: run.metrics[k] for k in stored}
+    assert got == stored, {k: (got[k], stored[k]) for k in stored if got[k] != stored[k]}

@@ -9,8 +9,7 @@ such records (``simulate(record=False)``, ``simulate_batch(record=False)``, a st
 from __future__ import annotations
 
 import numpy as np
-
-from ..model.motion import turned_angle
+from numba import njit
 
 #: Metrics filled only from records of every period; ``None`` otherwise.
 RECORDED_METRICS = (
@@ -36,18 +35,86 @@ def max_gap_rad(angles: np.ndarray) -> float:
     return float(np.max(np.diff(np.concatenate([a, a[:1] + 2.0 * np.pi]))))
 
 
+@njit(cache=True)
+def _state_pass(pose, prey, radial, tol):
+    """One pass over the recorded states (issue 25: a Python loop per state before):
+    per state, whether the robots within ε_1 of c_r enclose the prey (:func:`enclosed_states`),
+    how many are within it, and the leader (the robot furthest ahead along the prey's
+    heading; the first NaN when a robot has vanished, as NumPy's argmax gives)."""
+    T, m = radial.shape
+    enc = np.zeros(T, dtype=np.bool_)
+    ring = np.zeros(T, dtype=np.int64)
+    lead = np.zeros(T, dtype=np.int64)
+    ang = np.empty(m)
+    two_pi = 2.0 * np.pi
+    for k in range(T):
+        n = 0
+        for j in range(m):
+            if abs(radial[k, j]) < tol:               # insertion sort: m is small
+                b = np.mod(np.arctan2(pose[k, j, 1] - prey[k, 1], pose[k, j, 0] - prey[k, 0]),
+                           two_pi)
+                i = n
+                while i > 0 and ang[i - 1] > b:
+                    ang[i] = ang[i - 1]
+                    i -= 1
+                ang[i] = b
+                n += 1
+        ring[k] = n
+        if n >= 3:
+            widest = (ang[0] + two_pi) - ang[n - 1]
+            for i in range(n - 1):
+                widest = max(widest, ang[i + 1] - ang[i])
+            enc[k] = widest < np.pi
+        ux, uy = np.cos(prey[k, 2]), np.sin(prey[k, 2])
+        best, arg = -np.inf, 0
+        for j in range(m):
+            ahead = (pose[k, j, 0] - prey[k, 0]) * ux + (pose[k, j, 1] - prey[k, 1]) * uy
+            if np.isnan(ahead):
+                arg = j
+                break
+            if ahead > best:
+                best, arg = ahead, j
+        lead[k] = arg
+    return enc, ring, lead
+
+
+@njit(cache=True)
+def bearing_steps(pose, prey):
+    """Each robot's change of bearing about the prey from state to state (rad, (T-1, m)):
+    ``np.diff(np.unwrap(bearing, axis=0), axis=0)`` of the bearings arctan2(y_j - y_h,
+    x_j - x_h), compiled with NumPy's unwrap arithmetic step by step (the same floats)."""
+    T, m = pose.shape[0], pose.shape[1]
+    out = np.empty((max(T - 1, 0), m))
+    two_pi = 2.0 * np.pi
+    for j in range(m):
+        prev = np.arctan2(pose[0, j, 1] - prey[0, 1], pose[0, j, 0] - prey[0, 0])
+        up_prev, corr = prev, 0.0
+        for k in range(1, T):
+            p = np.arctan2(pose[k, j, 1] - prey[k, 1], pose[k, j, 0] - prey[k, 0])
+            dd = p - prev
+            ddmod = np.mod(dd + np.pi, two_pi) - np.pi
+            if ddmod == -np.pi and dd > 0:
+                ddmod = np.pi
+            if not abs(dd) < np.pi:
+                corr += ddmod - dd
+            up = p + corr
+            out[k - 1, j] = up - up_prev
+            prev, up_prev = p, up
+    return out
+
+
 def enclosed_states(robot_pose, prey_pose, radial_error, radius_tolerance) -> np.ndarray:
     """Per state: is the prey strictly inside the convex hull of the robots within
     c_r ± ε_1 of it (Table 1 ε_1 = ``radius_tolerance``, L)? A point lies strictly inside the
-    hull of points around it exactly when their bearings about it leave no gap of π or more."""
-    out = np.zeros(len(radial_error), dtype=bool)
-    for k in range(len(radial_error)):
-        band = np.abs(radial_error[k]) < radius_tolerance
-        if band.sum() < 3:
-            continue
-        d = robot_pose[k, band, :2] - prey_pose[k, :2]
-        out[k] = max_gap_rad(np.arctan2(d[:, 1], d[:, 0])) < np.pi
-    return out
+    hull of points around it exactly when their bearings about it leave no gap of π or more
+    (:func:`max_gap_rad`, compiled over all states at once)."""
+    return _state_pass(*_state_args(robot_pose, prey_pose, radial_error, radius_tolerance))[0]
+
+
+def _state_args(pose, prey, radial, tol):
+    return (np.ascontiguousarray(pose, dtype=np.float64),
+            np.ascontiguousarray(prey, dtype=np.float64),
+            np.ascontiguousarray(radial, dtype=np.float64), float(tol))
 
 
 def first_held(flags: np.ndarray, hold: int):
@@ -60,26 +127,46 @@ def first_held(flags: np.ndarray, hold: int):
     return None
 
 
+@njit(cache=True)
+def _plan_pass(plan, gamma, a_m, w_m, w_am):
+    """:func:`period_travel` and :func:`period_rotation` in one compiled pass over the plans
+    (issue 25), element by element with the arithmetic of their NumPy forms (a NaN plan, a
+    removed robot's, travels 0 and turns NaN, as there)."""
+    T, m = plan.shape[0], plan.shape[1]
+    dist, rot = np.zeros((T, m)), np.empty((T, m))
+    t1 = w_m / w_am
+    for k in range(T):
+        for j in range(m):
+            turn, t_turn, v_f, t_stop = plan[k, j, 0], plan[k, j, 1], plan[k, j, 2], plan[k, j, 3]
+            t_end = np.minimum(gamma, t_stop)
+            tau = np.maximum(t_end - t_turn, 0.0)
+            if v_f > 0 and tau > 0:
+                ta = v_f / a_m
+                dist[k, j] = (0.5 * a_m * tau * tau if tau <= ta
+                              else 0.5 * v_f * ta + v_f * (tau - ta))
+            rot[k, j] = abs(turn)
+            if t_end < t_turn:                    # stopped before the turn ended
+                t = np.maximum(t_end, 0.0)
+                turned = 0.5 * w_am * t * t if t <= t1 else 0.5 * w_am * t1 * t1 + w_m * (t - t1)
+                rot[k, j] = np.minimum(rot[k, j], turned)
+    return dist, rot
+
+
+def _plans(plan):
+    return np.ascontiguousarray(plan, dtype=np.float64)
+
+
 def period_travel(plan: np.ndarray, gamma: float, a_m: float) -> np.ndarray:
     """Distance (L) each robot covers in each period, exact from its closed-form plan:
-    eq (13)'s travel(min(Γ, t_stop) - t_turn, v_f, a_m^H) (model.motion.travel, vectorised).
-    plan (T, m, 4): turn, t_turn, v_f, t_stop."""
-    t_turn, v_f = plan[..., 1], plan[..., 2]
-    tau = np.clip(np.minimum(gamma, plan[..., 3]) - t_turn, 0.0, None)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ta = np.where(v_f > 0, v_f / a_m, 0.0)
-    s = np.where(tau <= ta, 0.5 * a_m * tau * tau, 0.5 * v_f * ta + v_f * (tau - ta))
-    return np.where((v_f > 0) & (tau > 0), s, 0.0)
+    eq (13)'s travel(min(Γ, t_stop) - t_turn, v_f, a_m^H) (model.motion.travel, over the
+    records). plan (T, m, 4): turn, t_turn, v_f, t_stop."""
+    return _plan_pass(_plans(plan), float(gamma), float(a_m), 1.0, 1.0)[0]
 
 
 def period_rotation(plan: np.ndarray, gamma: float, w_m: float, w_am: float) -> np.ndarray:
     """|angle| (rad) each robot turns in each period: |turn| of eq (12), cut by a stop before
-    the turn ends (t_stop < t_turn: eq (12)'s angle after t_stop)."""
-    rot = np.abs(plan[..., 0])
-    t_end = np.minimum(gamma, plan[..., 3])
-    for idx in zip(*np.nonzero(t_end < plan[..., 1])):
-        rot[idx] = min(rot[idx], turned_angle(max(float(t_end[idx]), 0.0), w_m, w_am))
-    return rot
+    the turn ends (t_stop < t_turn: eq (12)'s angle after t_stop, model.motion.turned_angle)."""
+    return _plan_pass(_plans(plan), float(gamma), 1.0, float(w_m), float(w_am))[1]
 
 
 def hunting_metrics(arrays: dict, params, gamma: float, capture_period=None,
@@ -96,23 +183,17 @@ def hunting_metrics(arrays: dict, params, gamma: float, capture_period=None,
     radial, plan, mode = arrays["radial_error"], arrays["plan"], arrays["control_mode"]
     if len(radial) == 0:
         return empty_hunting_metrics()
-    enc = enclosed_states(pose, prey, radial, params.radius_tolerance)
+    enc, ring, lead = _state_pass(*_state_args(pose, prey, radial, params.radius_tolerance))
     enc_k = first_held(enc, int(enclosure_hold))
-    ring = np.sum(np.abs(radial) < params.radius_tolerance, axis=1)
-    travel = period_travel(plan, gamma, params.robot_max_accel).sum(axis=0)
-    rot = period_rotation(plan, gamma, params.robot_max_turn_rate,
-                          params.robot_max_turn_accel)
+    dist, rot = _plan_pass(_plans(plan), float(gamma), params.robot_max_accel,
+                           params.robot_max_turn_rate, params.robot_max_turn_accel)
+    travel = dist.sum(axis=0)
     start = capture_period if capture_period is not None else enc_k
     osc_r = osc_b = None
     if start is not None and len(radial) - start >= 3:
         osc_r = float(np.mean(np.std(radial[start:], axis=0)))
-        d = pose[start:, :, :2] - prey[start:, None, :2]
-        bearing = np.unwrap(np.arctan2(d[..., 1], d[..., 0]), axis=0)
-        osc_b = float(np.degrees(np.mean(np.std(np.diff(bearing, axis=0), axis=0))))
-    # leader: the robot furthest ahead of the prey along the prey's heading, per state
-    u = np.stack([np.cos(prey[:, 2]), np.sin(prey[:, 2])], axis=1)
-    ahead = np.einsum("kmi,ki->km", pose[:, :, :2] - prey[:, None, :2], u)
-    lead = np.argmax(ahead, axis=1)
+        steps = bearing_steps(*_state_args(pose[start:], prey[start:], radial, 0.0)[:2])
+        osc_b = float(np.degrees(np.mean(np.std(steps, axis=0))))
     return dict(
         enclosed=enc_k is not None,
         enclosure_period=enc_k,

@@ -38,7 +38,11 @@ FIRST_CHUNK_PAIRS = 1_000_000
 CHUNK_SECONDS = 0.2
 # Record rows allocated at first; the record arrays double when the run needs more
 # (amortised), and are trimmed at the end: memory follows the periods run, not max_periods.
+# A run that goes to its period limit (stop_on_capture=False) gets all its rows at once when
+# they hold at most WHOLE_RECORD_ROBOT_ROWS robot-rows (about 130 bytes each): no doubling
+# copies (issue 25).
 FIRST_RECORD_ROWS = 1024
+WHOLE_RECORD_ROBOT_ROWS = 2_000_000
 
 
 def seed_state(seed: int) -> int:
@@ -139,8 +143,10 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
     total = scenario.max_periods
     world = make_world(scenario, scenario.seed)
     need = -(-total // every)                       # period rows for the whole run
-    rec = new_record(len(scenario.robots), min(need, FIRST_RECORD_ROWS),
-                     world.has_faults) if record else None
+    first = min(need, FIRST_RECORD_ROWS)
+    if not stop_on_capture and need * len(scenario.robots) <= WHOLE_RECORD_ROBOT_ROWS:
+        first = need
+    rec = new_record(len(scenario.robots), first, world.has_faults) if record else None
     disable = scenario.on_collision == "disable"
     m = len(scenario.robots)
     chunk = max(1, FIRST_CHUNK_PAIRS // max(1, m * (m + len(world.geometry.pts_body))))
