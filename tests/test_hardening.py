@@ -129,8 +129,14 @@ def test_records_grow_with_the_run_not_with_max_periods(monkeypatch):
     assert max(asked) <= run_mod.FIRST_RECORD_ROWS                   # not 10^7 rows
     assert run.robot_pose.shape[0] == k + 1 and run.plan.shape[0] == k
     asked.clear()
-    long = simulate("paper-sim1", periods=3000, stop_on_capture=False)   # grows twice
-    assert asked[0] == run_mod.FIRST_RECORD_ROWS and max(asked) == 3000
+    long = simulate("paper-sim1", periods=3000, stop_on_capture=False)   # to its limit:
+    assert asked == [3000]                                               # all rows at once
+    asked.clear()
+    monkeypatch.setattr(run_mod, "WHOLE_RECORD_ROBOT_ROWS", 0)           # too many for once:
+    grown = simulate("paper-sim1", periods=3000, stop_on_capture=False)  # grows twice
+    assert asked[0] == run_mod.FIRST_RECORD_ROWS and max(asked) == 3000 and len(asked) == 3
+    for name, a in long.arrays.items():
+        assert np.array_equal(a, grown.arrays[name]), name
     short = simulate("paper-sim1", periods=300, stop_on_capture=False)
     for name, a in short.arrays.items():
         if name in run_mod.STATE_RECORDS or name in ("plan", "control_mode", "prey_mode"):

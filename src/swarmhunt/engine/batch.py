@@ -19,7 +19,10 @@ from .loop import (
 )
 from .state import STATE_RECORDS, Config, WorldState, new_records, stack
 from .metrics import RECORDED_METRICS, assert_finite
-from .run import resolve_scenario, make_world, world_contacts, world_metrics
+from .loop import World
+from .run import (
+    make_world, resolve_scenario, seed_state, world_contacts, world_metrics, worlds_metrics,
+)
 from ..world.scenario import Scenario
 
 # Periods per compiled call, so that a progress bar moves and Ctrl-C keeps finished worlds.
@@ -180,22 +183,35 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
         raise ValueError(f"safety = {safety!r}: give a list of one safety stage per world "
                          f"({len(seeds)}) or None")
     base = resolve_scenario(scenario, None, periods)
-    scenarios = [base.with_changes(seed=s, **({"params": params[i]} if params else {}),
-                                   **({"strategy": strategies[i]} if strategies else {}),
-                                   **({"faults": list(faults[i])} if faults else {}),
-                                   **({"safety": safety[i]} if safety else {}))
-                 for i, s in enumerate(seeds)]
+    if params is strategies is faults is safety is None and min(seeds) >= 0:
+        # only the seed differs (validated here): copies, not a validation per world
+        scenarios = [base.model_copy(update={"seed": s}) for s in seeds]
+    else:
+        scenarios = [base.with_changes(seed=s, **({"params": params[i]} if params else {}),
+                                       **({"strategy": strategies[i]} if strategies else {}),
+                                       **({"faults": list(faults[i])} if faults else {}),
+                                       **({"safety": safety[i]} if safety else {}))
+                     for i, s in enumerate(seeds)]
     if int(max_contacts) < 1:
         raise ValueError(f"max_contacts = {max_contacts}: must be a whole number ≥ 1")
     _check_shared_geometry(scenarios)
-    worlds = [make_world(sc, sc.seed, int(max_contacts)) for sc in scenarios]
+    shared = base.model_params if params is None else None     # the same for every world
+    obstacles = base.obstacle_set()                  # one boundary for all (checked above)
+    if params is strategies is faults is safety is None and not base.faults:
+        # seeds only: one world built, the others its copies with their own generators
+        first = make_world(scenarios[0], seeds[0], int(max_contacts), shared, obstacles)
+        st, cfg, worlds = World.reseeded(first, [seed_state(s) for s in seeds],
+                                         base.prey.heading)
+    else:
+        worlds = [make_world(sc, sc.seed, int(max_contacts), shared, obstacles)
+                  for sc in scenarios]
+        # one batch array per bundle field; each world then views into it
+        st = stack([w.state for w in worlds], WorldState)
+        cfg = stack([w.config for w in worlds], Config)
+        for i, w in enumerate(worlds):
+            w.use(st, cfg, i)
     total = base.max_periods
     W, m = len(worlds), len(base.robots)
-    # one batch array per bundle field; each world then views into it
-    st = stack([w.state for w in worlds], WorldState)
-    cfg = stack([w.config for w in worlds], Config)
-    for i, w in enumerate(worlds):
-        w.use(st, cfg, i)
     rows = total // record_every + 1
     any_faults = any(w.has_faults for w in worlds)
     rec = new_records(m, rows, W, any_faults) if record else new_records(0, 0)
@@ -218,9 +234,8 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
         interrupted = True
     finally:
         close_bar()
-    metrics, arrays, finished = [], [], []
+    arrays, finished = [], []
     for i, (sc, w) in enumerate(zip(scenarios, worlds)):
-        metrics.append(world_metrics(sc, w))
         done = int(w.clock[CLK_PERIOD])
         finished.append(done >= total or (stop_on_capture and w.clock[CLK_CAPTURE] >= 0))
         if record:
@@ -229,11 +244,12 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
                            for name, v in rec._asdict().items()
                            if name != "fault_applied" or w.has_faults})
             arrays[-1]["contacts"] = world_contacts(w).copy()
-            if record_every == 1:                    # the per-period hunting metrics
-                metrics[-1] = world_metrics(sc, w, arrays[-1])
         else:
             arrays.append({})
         assert_finite({**arrays[-1], "final_pose": w.pose, "final_prey": w.prey},  # issue 23
                       f"world {i} of {base.name} (seed {sc.seed})", record_every)
+    # the per-period hunting metrics from records of every period
+    metrics = worlds_metrics(scenarios, worlds, arrays if record and record_every == 1 else None,
+                             st, cfg)
     _redo_overflowed(scenarios, worlds, metrics, arrays, bool(stop_on_capture), record)
     return BatchResult(scenarios, metrics, arrays, st.pose.copy(), finished, interrupted)

@@ -72,9 +72,7 @@ class World:
         m = pose.shape[0]
         fb = np.zeros((m, N_FB), dtype=np.int64)
         fb[:, FB_BARRIER] = BARRIER_NONE
-        rng = np.array([seed_state], dtype=np.uint64)
-        if prey_heading is None:
-            prey_heading = -math.pi + 2.0 * math.pi * next_uniform(rng)
+        rng, prey_heading = _start_rng(seed_state, prey_heading)
         prey = np.zeros(N_PREY)
         prey[[PREY_X, PREY_PREV_X]] = prey_xy[0]
         prey[[PREY_Y, PREY_PREV_Y]] = prey_xy[1]
@@ -119,6 +117,30 @@ class World:
                              loss_at=one(loss_at), loss_mode=one(loss_mode),
                              Q=one(safety_row(safety, params.boundary_resolution)))
 
+    @classmethod
+    def reseeded(cls, world: "World", seed_states, prey_heading=None):
+        """Copies of ``world`` (one without faults) that differ only by their generator's
+        start state, one per entry of ``seed_states``: the stacked WorldState and Config
+        bundles and the worlds, views into them (see :meth:`use`); what ``World(...)`` gives
+        for each seed state, without building each world. prey_heading: the scenario's (None: each world draws
+        its own from its generator, as ``World`` does)."""
+        if world.has_faults:
+            raise ValueError("World.reseeded: worlds with faults draw their faults from the "
+                             "seed; build each with World(...)")
+        W = len(seed_states)
+        st = WorldState(*[np.repeat(a, W, axis=0) for a in world.state])
+        cfg = Config(*[np.repeat(a, W, axis=0) for a in world.config])
+        out = []
+        for i, seed in enumerate(seed_states):
+            rng, heading = _start_rng(seed, prey_heading)
+            st.rng[i] = rng
+            st.prey[i, PREY_HEADING] = st.prey[i, PREY_WANDER] = heading
+            w = cls.__new__(cls)
+            w.obstacles, w.geometry, w.has_faults = world.obstacles, world.geometry, False
+            w.use(st, cfg, i)
+            out.append(w)
+        return st, cfg, out
+
     def use(self, state: WorldState, config: Config, w: int):
         """Make this world world ``w`` of a batch's stacked bundles (views, no copies)."""
         self.state = WorldState(*[a[w:w + 1] for a in state])
@@ -135,6 +157,15 @@ class World:
         if g is not None and name in g._fields:
             return getattr(g, name)
         raise AttributeError(name)
+
+
+def _start_rng(seed_state, prey_heading):
+    """A world's generator state (a 1-array of its 64-bit start state) and the prey's start
+    heading: as given, else the generator's first draw, uniform in [-π, π) (Table 1)."""
+    rng = np.array([seed_state], dtype=np.uint64)
+    if prey_heading is None:
+        prey_heading = -math.pi + 2.0 * math.pi * next_uniform(rng)
+    return rng, prey_heading
 
 
 def new_record(m, periods, faults=False):

@@ -5,6 +5,7 @@ its folder format live in :mod:`.runfolder` (re-exported here)."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from pathlib import Path
 from typing import Callable, Optional
@@ -23,7 +24,7 @@ from .runfolder import (  # noqa: F401  (re-exported: the names users import fro
     FIGURES, RUN_FILE_GLOBS, RUN_FILES, Run, RunFolderError, clear_run_files, load_run,
     run_files,
 )
-from .state import STATE_RECORDS, Records
+from .state import STATE_RECORDS, Config, Records, WorldState
 from ..world.faults import fault_config, fault_streams
 from ..model.prey import PREY_MODE_NAMES, PREY_X, PREY_Y
 from ..world.scenario import Scenario, load_scenario
@@ -50,11 +51,15 @@ def seed_state(seed: int) -> int:
     return int(np.random.SeedSequence(int(seed)).generate_state(1, dtype=np.uint64)[0])
 
 
-def make_world(scenario: Scenario, seed: int, max_contacts: int = 4096) -> World:
+def make_world(scenario: Scenario, seed: int, max_contacts: int = 4096, model_params=None,
+               obstacles=None) -> World:
     """The engine's :class:`~.loop.World` of a resolved scenario (its strategy and faults
-    included; a prey_speed_factor fault scales the prey's speeds in the parameters)."""
+    included; a prey_speed_factor fault scales the prey's speeds in the parameters).
+    model_params, obstacles: the scenario's :attr:`~Scenario.model_params` and
+    :meth:`~Scenario.obstacle_set` when the caller already holds them (a batch builds them
+    once for all its worlds)."""
     pose = scenario.robot_poses()
-    params, faults = scenario.model_params, None
+    params, faults = model_params or scenario.model_params, None
     if scenario.faults:
         F, loss_at, loss_mode, factor = fault_config(scenario.faults, len(pose), seed)
         faults = (F, loss_at, loss_mode, fault_streams(seed))
@@ -63,7 +68,7 @@ def make_world(scenario: Scenario, seed: int, max_contacts: int = 4096) -> World
                                          prey_max_speed=params.prey_max_speed * factor)
     return World(pose, (scenario.prey.x, scenario.prey.y), scenario.prey.heading,
                  params, scenario.control_period, seed_state(seed),
-                 scenario.obstacle_set(), max_contacts=max_contacts,
+                 obstacles or scenario.obstacle_set(), max_contacts=max_contacts,
                  strategy=scenario.strategy, faults=faults, safety=scenario.safety)
 
 
@@ -210,7 +215,7 @@ def world_contacts(world) -> np.ndarray:
 
 
 def _finite(x):
-    return float(x) if np.isfinite(x) else None
+    return float(x) if math.isfinite(x) else None
 
 
 def contact_events(contacts: np.ndarray) -> list[tuple]:
@@ -228,73 +233,116 @@ def contact_events(contacts: np.ndarray) -> list[tuple]:
     return events
 
 
-def ring_gaps_deg(robot_xy: np.ndarray, prey_xy) -> np.ndarray:
-    """Angular gaps (deg) between consecutive robots around the prey, sorted by angle."""
-    ang = np.sort(np.arctan2(robot_xy[:, 1] - prey_xy[1], robot_xy[:, 0] - prey_xy[0]))
-    if len(ang) == 1:
-        return np.array([360.0])
-    return np.degrees(np.diff(np.concatenate([ang, ang[:1] + 2 * np.pi])))
-
-
 def world_metrics(scenario: Scenario, world, arrays: Optional[dict] = None) -> dict:
     """The metrics of a world in its current state (``metrics.json``; batches use the same).
 
     arrays: the world's records of every period (``record_every = 1``); with them the
     per-period hunting metrics of :mod:`.metrics` are filled, without them they are None.
     """
+    return worlds_metrics([scenario], [world], [arrays])[0]
+
+
+def _ring(pose, prey, c_r, tol):
+    """Per world (rows of ``pose`` (W, m, 3), ``prey`` (W, ≥ 2)): the robots' radial errors
+    ‖p_j - p_h‖ - c_r, their largest |error|, how many lie within ε_1 (``tol``) of the ring
+    and the angular gaps (deg) between consecutive robots around the prey
+    (sorted by bearing, the last to the first across 2π)."""
+    tx, ty = prey[:, PREY_X, None], prey[:, PREY_Y, None]
+    x, y = pose[:, :, 0], pose[:, :, 1]
+    radial = np.sqrt((tx - x) ** 2 + (ty - y) ** 2) - c_r
+    if pose.shape[1] == 1:
+        gaps = np.full((len(pose), 1), 360.0)
+    else:
+        ang = np.sort(np.arctan2(y - ty, x - tx), axis=1)
+        gaps = np.degrees(np.diff(np.concatenate([ang, ang[:, :1] + 2 * np.pi], axis=1),
+                                  axis=1))
+    return (np.max(np.abs(radial), axis=1), np.sum(np.abs(radial) < tol, axis=1), gaps)
+
+
+def worlds_metrics(scenarios, worlds, arrays=None, state=None, config=None) -> list[dict]:
+    """:func:`world_metrics` of many worlds at once (a batch's: ``state`` and ``config``, the
+    stacked bundles its worlds view into, default stacked here): the ring of every world
+    whose robots are all active in one pass over the stacked poses, the rest row by row (the
+    robots still active, or all when none is). arrays: per world, its records of every
+    period or None."""
     from .. import __version__
     from .metrics import empty_hunting_metrics, hunting_metrics
 
-    active = world.status == ACTIVE
-    if not active.any():
-        active = np.ones_like(active)     # all disabled: describe where they stopped
-    x, y = world.pose[active, 0], world.pose[active, 1]
-    tx, ty = world.prey[PREY_X], world.prey[PREY_Y]
-    radial = np.sqrt((tx - x) ** 2 + (ty - y) ** 2) - scenario.params.hunting_radius
-    gaps = ring_gaps_deg(np.column_stack([x, y]), (tx, ty))
-    contacts = world_contacts(world)
-    events = contact_events(contacts)
-    robot_events = [e for e in events if e[1] >= 0 and e[2] == CONTACT_ROBOT]
-    obstacle_events = [e for e in events if e[1] >= 0 and e[2] == CONTACT_OBSTACLE]
-    clock = world.clock
-    capture = int(clock[CLK_CAPTURE])
-    tol = scenario.params.radius_tolerance
-    hunting = (hunting_metrics(arrays, scenario.model_params, scenario.control_period,
-                               capture if capture >= 0 else None)
-               if arrays else empty_hunting_metrics())
-    return dict(
-        scenario=scenario.name,
-        strategy=scenario.strategy["name"],
-        faults=[f.kind for f in scenario.faults],
-        lost_robots=int(np.sum((world.loss_at >= 0) & (world.loss_at <= clock[CLK_PERIOD]))),
-        captured=capture >= 0,
-        capture_period=capture if capture >= 0 else None,
-        periods=int(clock[CLK_PERIOD]),
-        robots=len(scenario.robots),
-        radius_error_max=float(np.max(np.abs(radial))),
-        ring_gap_deg_min=float(gaps.min()),
-        ring_gap_deg_max=float(gaps.max()),
-        ring_gap_std_deg=float(np.std(gaps)),
-        on_ring=int(np.sum(np.abs(radial) < tol)),
-        **hunting,
-        min_robot_distance=_finite(world.minima[MIN_ROBOT_ROBOT]),
-        following_barriers_entries=int(clock[CLK_FB_ENTRIES]),
-        collisions=len(robot_events) + len(obstacle_events),
-        robot_collisions=len(robot_events),
-        obstacle_collisions=len(obstacle_events),
-        prey_obstacle_collisions=sum(1 for e in events if e[1] < 0),
-        disabled_robots=int(np.sum(world.status == DISABLED)),
-        safety=(scenario.safety or {"kind": "none"})["kind"],
-        safety_cuts=int(clock[CLK_SAFETY_CUTS]),
-        deadlocked_robots=int(np.sum(world.blocked[:, 1] >= DEADLOCK_PERIODS)),
-        min_obstacle_clearance=_finite(world.minima[MIN_ROBOT_OBSTACLE]),
-        prey_min_obstacle_clearance=_finite(world.minima[MIN_PREY_OBSTACLE]),
-        obstacle_max_boundary_speed=[float(v) for v in world.obstacles.max_boundary_speed()],
-        contacts_recorded=len(contacts),
-        contacts_truncated=bool(clock[CLK_CONTACTS] > len(world.contacts)),
-        prey_mode_periods={name: int(clock[CLK_WANDER + i])
-                           for i, name in enumerate(PREY_MODE_NAMES)},
-        seed=scenario.seed,
-        control_period=scenario.control_period,
-        version=__version__,
-    )
+    if state is None:
+        state = WorldState(*[np.concatenate([getattr(w.state, f) for w in worlds])
+                             for f in WorldState._fields])
+        config = Config(*[np.concatenate([getattr(w.config, f) for w in worlds])
+                          for f in Config._fields])
+    arrays = arrays or [None] * len(worlds)
+    c_r = scenarios[0].params.hunting_radius
+    tol = scenarios[0].params.radius_tolerance
+    status = state.status
+    all_active = np.all(status == ACTIVE, axis=1)
+    if all(sc.params.hunting_radius == c_r and sc.params.radius_tolerance == tol
+           for sc in scenarios):
+        rad_max, on_ring, gaps = _ring(state.pose, state.prey, c_r, tol)
+    else:
+        all_active[:] = False                    # per-world parameters: row by row
+    clocks, minima = state.clock.tolist(), state.minima.tolist()
+    lost = np.sum((config.loss_at >= 0) & (config.loss_at <= state.clock[:, CLK_PERIOD, None]),
+                  axis=1).tolist()
+    disabled = np.sum(status == DISABLED, axis=1).tolist()
+    deadlocked = np.sum(state.blocked[:, :, 1] >= DEADLOCK_PERIODS, axis=1).tolist()
+    out = []
+    for i, (scenario, world) in enumerate(zip(scenarios, worlds)):
+        p = scenario.params
+        if all_active[i]:
+            r_max, ring, g = float(rad_max[i]), int(on_ring[i]), gaps[i]
+        else:
+            active = status[i] == ACTIVE
+            if not active.any():
+                active = np.ones_like(active)     # all disabled: describe where they stopped
+            r, n, gg = _ring(state.pose[i:i + 1, active], state.prey[i:i + 1],
+                             p.hunting_radius, p.radius_tolerance)
+            r_max, ring, g = float(r[0]), int(n[0]), gg[0]
+        clock, kept = clocks[i], state.contacts[i]
+        contacts = kept[:min(clock[CLK_CONTACTS], len(kept))]
+        events = contact_events(contacts) if len(contacts) else []
+        robot_events = sum(1 for e in events if e[1] >= 0 and e[2] == CONTACT_ROBOT)
+        obstacle_events = sum(1 for e in events if e[1] >= 0 and e[2] == CONTACT_OBSTACLE)
+        capture = clock[CLK_CAPTURE]
+        hunting = (hunting_metrics(arrays[i], scenario.model_params, scenario.control_period,
+                                   capture if capture >= 0 else None)
+                   if arrays[i] else empty_hunting_metrics())
+        out.append(dict(
+            scenario=scenario.name,
+            strategy=scenario.strategy["name"],
+            faults=[f.kind for f in scenario.faults],
+            lost_robots=lost[i],
+            captured=capture >= 0,
+            capture_period=capture if capture >= 0 else None,
+            periods=clock[CLK_PERIOD],
+            robots=len(scenario.robots),
+            radius_error_max=r_max,
+            ring_gap_deg_min=float(g.min()),
+            ring_gap_deg_max=float(g.max()),
+            ring_gap_std_deg=float(np.std(g)),
+            on_ring=ring,
+            **hunting,
+            min_robot_distance=_finite(minima[i][MIN_ROBOT_ROBOT]),
+            following_barriers_entries=clock[CLK_FB_ENTRIES],
+            collisions=robot_events + obstacle_events,
+            robot_collisions=robot_events,
+            obstacle_collisions=obstacle_events,
+            prey_obstacle_collisions=sum(1 for e in events if e[1] < 0),
+            disabled_robots=disabled[i],
+            safety=(scenario.safety or {"kind": "none"})["kind"],
+            safety_cuts=clock[CLK_SAFETY_CUTS],
+            deadlocked_robots=deadlocked[i],
+            min_obstacle_clearance=_finite(minima[i][MIN_ROBOT_OBSTACLE]),
+            prey_min_obstacle_clearance=_finite(minima[i][MIN_PREY_OBSTACLE]),
+            obstacle_max_boundary_speed=world.obstacles.max_boundary_speed().tolist(),
+            contacts_recorded=len(contacts),
+            contacts_truncated=clock[CLK_CONTACTS] > len(kept),
+            prey_mode_periods={name: clock[CLK_WANDER + k]
+                               for k, name in enumerate(PREY_MODE_NAMES)},
+            seed=scenario.seed,
+            control_period=scenario.control_period,
+            version=__version__,
+        ))
+    return out

@@ -181,13 +181,18 @@ class ObstacleSet:
 
     def max_boundary_speed(self) -> np.ndarray:
         """Per obstacle, the largest speed (L/T) any boundary point reaches: |v| + |ω|·R_max,
-        R_max the farthest vertex from the pivot (the paper's cross: 0.0462·6 + 0.05)."""
+        R_max the farthest vertex from the pivot (the paper's cross: 0.0462·6 + 0.05).
+        Computed once per set (a batch's worlds share one)."""
+        known = self.__dict__.get("_max_boundary_speed")
+        if known is not None:
+            return known.copy()
         out = np.zeros(self.count)
         for o in range(self.count):
             v = self.verts[self.part_start[self.obs_part_start[o]]:
                            self.part_start[self.obs_part_start[o + 1]]]
             r = float(np.max(np.hypot(v[:, 0], v[:, 1]))) if len(v) else 0.0
             out[o] = math.hypot(*self.motion[o, 2:4]) + abs(self.motion[o, 4]) * r
+        self.__dict__["_max_boundary_speed"] = out.copy()
         return out
 
     def bounds(self) -> np.ndarray:
