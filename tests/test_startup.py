@@ -5,6 +5,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from typer.testing import CliRunner
 
 from swarmhunt.cli.main import app
@@ -92,21 +94,21 @@ def test_cold_means_no_kernel_for_this_runs_switches(tmp_path, monkeypatch):
     assert res.exit_code == 0 and "compiling" not in res.output, res.output
 
 
-def test_batch_progress_option(capsys):
-    from swarmhunt.engine.batch import _progress_bar, simulate_batch
+def test_batch_progress_is_a_callback_and_the_bar_lives_in_viz(capsys):
+    from swarmhunt.engine.batch import simulate_batch
+    from swarmhunt.viz.progress import progress_bar
 
-    assert _progress_bar(None, "x", 10)[0] is None          # off under pytest / in pipes
-    assert _progress_bar(False, "x", 10)[0] is None
     seen = []
-    cb, close = _progress_bar(lambda k, t: seen.append(k), "x", 10)
-    cb(3, 10), close()
-    assert seen == [3]
-    cb, close = _progress_bar(True, "x", 10)
-    cb(5, 10), close()
-    a = simulate_batch("paper-sim1", seeds=[1, 2], periods=60, parallel=False, progress=True)
-    b = simulate_batch("paper-sim1", seeds=[1, 2], periods=60, parallel=False, progress=False)
+    a = simulate_batch("paper-sim1", seeds=[1, 2], periods=60, parallel=False,
+                       progress=lambda k, t: seen.append((k, t)))
+    assert seen == [(50, 60), (60, 60)]                      # after each chunk of 50
+    with progress_bar("paper-sim1 [2 worlds]", 60) as cb:    # brackets: not markup
+        b = simulate_batch("paper-sim1", seeds=[1, 2], periods=60, parallel=False,
+                           progress=cb)
     assert [m["periods"] for m in a.metrics] == [m["periods"] for m in b.metrics]
     assert (a.final_pose == b.final_pose).all()
+    with pytest.raises(TypeError, match="progress = True: give a callable.*progress_bar"):
+        simulate_batch("paper-sim1", seeds=[1], periods=5, progress=True)
 
 
 def test_check_says_it_compiles_on_a_cold_cache(monkeypatch):

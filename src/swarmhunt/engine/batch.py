@@ -109,37 +109,11 @@ def _redo_overflowed(scenarios, worlds, metrics, arrays, stop_on_capture, record
     return redone
 
 
-def _progress_bar(progress, label: str, total: int):
-    """simulate_batch's ``progress`` option as (callback or None, close). None (the default)
-    means a rich bar on stderr when stderr is an interactive terminal, none in pipes, files and
-    under pytest; True a rich bar always; False none; a callable is called as before."""
-    if progress is None:
-        import os
-        import sys
-
-        progress = (sys.stderr is not None and sys.stderr.isatty()
-                    and "PYTEST_CURRENT_TEST" not in os.environ)
-    if progress is False:
-        return None, lambda: None
-    if progress is not True:
-        return progress, lambda: None
-    from rich.console import Console
-    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn,
-                               TimeRemainingColumn)
-
-    bar = Progress("[progress.description]{task.description}", BarColumn(),
-                   MofNCompleteColumn(), "periods", TimeElapsedColumn(), TimeRemainingColumn(),
-                   console=Console(stderr=True), transient=True)
-    task = bar.add_task(label, total=total)
-    bar.start()
-    return (lambda k, t: bar.update(task, completed=k)), bar.stop
-
-
 def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
                    periods: Optional[int] = None, stop_on_capture: bool = True,
                    record: bool = False, record_every: int = 1,
                    params: Optional[Sequence[dict]] = None, parallel: bool = True,
-                   progress: Callable[[int, int], None] | bool | None = None,
+                   progress: Optional[Callable[[int, int], None]] = None,
                    max_contacts: int = 64,
                    strategies: Optional[Sequence] = None,
                    faults: Optional[Sequence] = None,
@@ -150,9 +124,9 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     long as seeds of dicts like ``{"attraction_gain": 1.0}``). record: keep the per-period
     arrays (memory: about 100 bytes × robots × periods per world), one row every
     ``record_every`` periods. parallel: use all cores (``numba.prange``); False for one.
-    progress: a callable ``progress(periods_done, periods_total)``, True for a rich progress bar
-    on stderr, False for none; default (None): the bar when stderr is an interactive terminal,
-    none in pipes, files and tests. max_contacts: contact records kept
+    progress: called as ``progress(periods_done, periods_total)`` after each chunk of
+    periods (None or False: nothing; :func:`swarmhunt.viz.progress.progress_bar` draws a
+    bar: the engine reports, never draws). max_contacts: contact records kept
     per world during the batch (memory: 48 bytes each per world). A world whose contacts
     overflow it is run again alone afterwards with the 4,096 records of a lone
     :func:`~swarmhunt.simulate`, so every metric (collision counts included) and the
@@ -179,6 +153,12 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     if strategies is not None and len(strategies) != len(seeds):
         raise ValueError(f"strategies: {len(strategies)} entries for {len(seeds)} seeds; give "
                          "one per world or None")
+    if progress is False:
+        progress = None
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress = {progress!r}: give a callable progress(done, total) or "
+                        "None; for a bar, use swarmhunt.viz.progress.progress_bar (the engine "
+                        "does not draw)")
     if safety is not None and (isinstance(safety, (str, dict)) or len(safety) != len(seeds)):
         raise ValueError(f"safety = {safety!r}: give a list of one safety stage per world "
                          f"({len(seeds)}) or None")
@@ -219,7 +199,6 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     sw = world_switches(worlds[0], any_faults, cfg.sid)
     disable = base.on_collision == "disable"
     k, interrupted = 0, False
-    progress, close_bar = _progress_bar(progress, f"{base.name}: {W} worlds", total)
     try:
         while k < total:
             k = min(k + BATCH_CHUNK, total)
@@ -232,8 +211,6 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
                 break
     except KeyboardInterrupt:
         interrupted = True
-    finally:
-        close_bar()
     arrays, finished = [], []
     for i, (sc, w) in enumerate(zip(scenarios, worlds)):
         done = int(w.clock[CLK_PERIOD])
