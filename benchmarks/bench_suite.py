@@ -75,11 +75,33 @@ CASES = {
     "compile": ("compile", "compile and start", {}),
     "sim1": ("single", "paper-sim1, 1 world", dict(scenario="paper-sim1", periods=(300, 150))),
     "sim2": ("single", "paper-sim2, 1 world", dict(scenario="paper-sim2", periods=(300, 150))),
+    # with records (what `swarmhunt run` and a study with record = true do; issue 25)
+    "sim1-records": ("single", "paper-sim1, 1 world, records",
+                     dict(scenario="paper-sim1", periods=(3000, 600), record=True)),
+    "sim2-records": ("single", "paper-sim2, 1 world, records",
+                     dict(scenario="paper-sim2", periods=(3000, 600), record=True)),
+    # the safety stage and the new controller (issues 21, 22)
+    "sim1-bvc": ("single", "paper-sim1, 1 world, safety bvc",
+                 dict(scenario="paper-sim1", periods=(300, 150), changes={"safety": "bvc"})),
+    "sim2-bvc": ("single", "paper-sim2, 1 world, safety bvc",
+                 dict(scenario="paper-sim2", periods=(300, 150), changes={"safety": "bvc"})),
+    "sim1-svfplus": ("single", "paper-sim1, 1 world, svf-plus",
+                     dict(scenario="paper-sim1", periods=(300, 150),
+                          changes={"strategy": "svf-plus"})),
+    "sim2-svfplus": ("single", "paper-sim2, 1 world, svf-plus",
+                     dict(scenario="paper-sim2", periods=(300, 150),
+                          changes={"strategy": "svf-plus"})),
     "batch-sim1": ("batch", "paper-sim1, 10,000 worlds, 2 cores",
                    dict(scenario="paper-sim1", worlds=10_000, parallel=True, periods=(300, 60))),
     "batch-sim1-1core": ("batch", "paper-sim1, 10,000 worlds, 1 core",
                          dict(scenario="paper-sim1", worlds=10_000, parallel=False,
                               periods=(300, 60))),
+    "batch-sim1-1k-1core": ("batch", "paper-sim1, 1,000 worlds, 1 core",
+                            dict(scenario="paper-sim1", worlds=1_000, parallel=False,
+                                 periods=(300, 60))),
+    "batch-sim1-bvc-1core": ("batch", "paper-sim1, 1,000 worlds, bvc, 1 core",
+                             dict(scenario="paper-sim1", worlds=1_000, parallel=False,
+                                  periods=(300, 60), changes={"safety": "bvc"})),
     "batch-sim1-1thread": ("batch", "paper-sim1, 10,000 worlds, prange 1 thr",
                            dict(scenario="paper-sim1", worlds=10_000, parallel=True, threads=1,
                                 periods=(300, 60))),
@@ -101,6 +123,8 @@ CASES = {
 TARGETS = {
     "sim1": ("periods/s", 50_000, "≥ 50,000 periods/s"),
     "batch-sim1-1core": ("robot-periods/s", 2_000_000, "≥ 2,000,000 robot-periods/s, 1 core"),
+    "batch-sim1-1k-1core": ("robot-periods/s", 2_000_000,
+                            "≥ 2,000,000 robot-periods/s, 1 core (30x VMAS, issue 25)"),
     "batch-sim1-1thread": ("robot-periods/s", 2_000_000,
                            "≥ 2,000,000 robot-periods/s, 1 core"),
     "batch-sim2-1core": ("robot-periods/s", 500_000, "≥ 500,000 robot-periods/s"),
@@ -146,13 +170,14 @@ def _traced_peak_mb(fn) -> float:
         tracemalloc.stop()
 
 
-def _simulate_fn(sc, periods, note):
-    """simulate without recording where the API has ``record``; else with recording."""
+def _simulate_fn(sc, periods, note, record=False):
+    """simulate without recording (``record``: with) where the API has ``record``; else
+    with recording."""
     import swarmhunt
 
     def call(p=periods):
         try:
-            return swarmhunt.simulate(sc, periods=p, stop_on_capture=False, record=False)
+            return swarmhunt.simulate(sc, periods=p, stop_on_capture=False, record=record)
         except TypeError:
             note.add("recording (simulate has no record=)")
             return swarmhunt.simulate(sc, periods=p, stop_on_capture=False)
@@ -190,13 +215,16 @@ def child_single(args, spec):
 
     note = set()
     sc = swarmhunt.load_scenario(spec["scenario"])
+    if spec.get("changes"):
+        sc = sc.with_changes(**spec["changes"])
+    record = bool(spec.get("record"))
     t0 = time.perf_counter()
-    _simulate_fn(sc, 2, note)()
+    _simulate_fn(sc, 2, note, record)()
     first = time.perf_counter() - t0
     rss0 = _rss_mb()
     p_long = spec["periods"][1 if args.quick else 0]
     p_short = 1
-    call = _simulate_fn(sc, p_long, note)
+    call = _simulate_fn(sc, p_long, note, record)
     repeat = 3 if args.quick else 7
     t_long = _best(lambda: call(p_long), repeat)
     t_short = _best(lambda: call(p_short), repeat)
@@ -206,7 +234,8 @@ def child_single(args, spec):
                periods_per_s=1 / per, robot_periods_per_s=m / per, setup_s=setup,
                first_call_s=first, rss0_mb=rss0)
     out["traced_mb"] = _traced_peak_mb(lambda: call(p_long))
-    if spec["scenario"] == "paper-sim1":           # the NumPy-only baseline, same process
+    if spec["scenario"] == "paper-sim1" and not record and not spec.get("changes"):
+        # the NumPy-only baseline, same process
         sys.path.insert(0, str(HERE))
         import baseline
 
@@ -261,6 +290,8 @@ def child_batch(args, spec):
 
         numba.set_num_threads(spec["threads"])
     sc = swarmhunt.load_scenario(spec["scenario"])
+    if spec.get("changes"):
+        sc = sc.with_changes(**spec["changes"])
     W, par = spec["worlds"], spec["parallel"]
     p_long = spec["periods"][1 if args.quick else 0]
     p_short = 1
@@ -654,6 +685,17 @@ def print_table(results):
         s = (mm["per_period_s"] / mm["robots"]) / (k["per_period_s"] / k["robots"])
         lines.append(f"  cost per robot-period, 1M / 1k = {s:.2f}x — target ≤ 2x: "
                      f"{'met' if s <= 2 else 'not met'}")
+    for base, other, goal in (("sim1", "sim1-records", 0.8), ("sim2", "sim2-records", 0.8),
+                              ("batch-sim1-1k-1core", "batch-sim1-1core", 1.0),
+                              ("sim1", "sim1-bvc", None), ("sim2", "sim2-bvc", None),
+                              ("sim1", "sim1-svfplus", None), ("sim2", "sim2-svfplus", None),
+                              ("batch-sim1-1k-1core", "batch-sim1-bvc-1core", None)):
+        a, b = results.get(base), results.get(other)
+        if a and b and "robot_periods_per_s" in a and "robot_periods_per_s" in b:
+            s = b["robot_periods_per_s"] / a["robot_periods_per_s"]
+            lines.append(f"  {other} / {base}, robot-periods/s = {s:.2f}x"
+                         + (f" — target ≥ {goal}x: {'met' if s >= goal else 'not met'}"
+                            if goal else " (the cost, stated)"))
     r = results.get("sim1")
     if r and "ratio" in r:
         lines.append(f"  engine / NumPy baseline on paper-sim1 = {r['ratio']:.0f}x — target "
