@@ -1,8 +1,12 @@
 """The RL environment (issue 14): the ecosystem's conformance tests, spaces, the SVF equality
 with ``simulate``, BatchHuntEnv against lone envs, finiteness under random actions."""
 
+import hashlib
+import json
 import math
+import os
 import re
+from pathlib import Path
 
 import numpy as np
 
@@ -439,3 +443,124 @@ def test_a_cold_env_says_it_compiles_once(monkeypatch, capsys):
     monkeypatch.setattr(swarmhunt._cache, "cold", lambda kernel: False)
     BatchHuntEnv("paper-sim1", num_envs=1)
     assert "compiling" not in capsys.readouterr().err
+
+
+# --- the outputs as before the restructured step (issue 25) -----------------------------------
+# tests/data/env_digests.json was written from the env before its step was restructured (the
+# buffers bundle, the observation without a second call of svf_terms, preallocated outputs).
+# Each case runs a fixed sequence of seeded actions through one face and hashes every array it
+# returns (observations, rewards, terminations, truncations, each info field), step after step.
+# A change that alters the env's outputs on purpose regenerates them with
+# SWARMHUNT_REGEN_DIGESTS=1 python -m pytest tests/test_env.py -k digests, and says so.
+ENV_DIGESTS = Path(__file__).parent / "data" / "env_digests.json"
+FAULTS = [{"kind": "robot_loss", "robots": [0, 3], "period": 6, "mode": "vanish"},
+          {"kind": "sensor_noise", "sigma_target": 0.2, "sigma_neighbour": 0.1},
+          {"kind": "actuation_noise", "sigma_turn": 0.05, "sigma_travel": 0.05}]
+
+
+def _scenario(name):
+    if name == "sim1-contacts":       # larger robots touch; "disable" makes them inert
+        return load_scenario("paper-sim1").with_changes(params={"robot_radius": 0.8},
+                                                        on_collision="disable")
+    if name == "sim1-faults":
+        return load_scenario("paper-sim1").with_changes(faults=FAULTS, seed=4)
+    return name
+
+
+class _Hash:
+    """Running SHA-256 digests of arrays, one per output name."""
+
+    def __init__(self):
+        self.h = {}
+
+    def add(self, key, value):
+        a = np.ascontiguousarray(np.asarray(value))
+        h = self.h.setdefault(key, hashlib.sha256())
+        h.update(str(a.dtype).encode() + str(a.shape).encode() + a.tobytes())
+
+    def digests(self):
+        return {k: h.hexdigest() for k, h in sorted(self.h.items())}
+
+
+def _batch(name, action, steps, n=3, max_periods=20, last_action=True, svf_every=3):
+    env = BatchHuntEnv(_scenario(name), num_envs=n, action=action, max_periods=max_periods,
+                       last_action=last_action)
+    out = _Hash()
+    out.add("reset_obs", env.reset(seed=7))
+    rng = np.random.default_rng(3)
+    for k in range(steps):
+        act = rng.uniform(-1.3, 1.3, (n, env.num_agents, 2))
+        if action == "residual" and k % svf_every == 0:
+            act[:] = 0.0                       # SVF's own decision on some steps
+        obs, rew, term, trunc, info = env.step(act)
+        for key, value in (("obs", obs), ("rew", rew), ("term", term), ("trunc", trunc),
+                           *sorted(info.items())):
+            out.add(key, value)
+        out.add("state", env.state())
+    return out.digests()
+
+
+def _parallel(name, action, steps, max_periods=20):
+    env = parallel_env(_scenario(name), action=action, max_periods=max_periods,
+                       last_action=True)
+    out = _Hash()
+    rng = np.random.default_rng(4)
+    obs, infos = env.reset(seed=2)
+    for k in range(steps):
+        if not env.agents:
+            obs, infos = env.reset()
+        out.add("obs", np.stack([obs[a] for a in env.agents]))
+        out.add("infos", [[float(v) for v in i.values()] for i in infos.values()])
+        act = {a: rng.uniform(-1.3, 1.3, 2) for a in env.agents}
+        obs, rew, term, trunc, infos = env.step(act)
+        out.add("agents", [int(a.split("_")[1]) for a in rew])
+        out.add("rew", list(rew.values()))
+        out.add("term", list(term.values()) + list(trunc.values()))
+    out.add("state", env.state())
+    return out.digests()
+
+
+def _gym(name, action, steps, max_periods=20):
+    env = gym_env(_scenario(name), action=action, max_periods=max_periods)
+    out = _Hash()
+    rng = np.random.default_rng(5)
+    obs, info = env.reset(seed=2)
+    for k in range(steps):
+        out.add("obs", obs)
+        out.add("info", list(info.values()))
+        obs, r, te, tr, info = env.step(rng.uniform(-1.3, 1.3, env.action_space.shape))
+        out.add("rew", r)
+        out.add("done", [te, tr])
+        if te or tr:
+            obs, info = env.reset()
+    return out.digests()
+
+
+DIGEST_CASES = {
+    "batch/paper-sim1/velocity": lambda: _batch("paper-sim1", "velocity", 50),
+    "batch/paper-sim1/residual": lambda: _batch("paper-sim1", "residual", 50),
+    # SVF alone to capture (termination, the capture bonus, autoreset after it)
+    "batch/paper-sim1/svf": lambda: _batch("paper-sim1", "residual", 320, n=2, max_periods=300,
+                                           last_action=False, svf_every=1),
+    "batch/paper-sim2/velocity": lambda: _batch("paper-sim2", "velocity", 45),
+    "batch/sim1-contacts/residual": lambda: _batch("sim1-contacts", "residual", 45),
+    "batch/sim1-faults/velocity": lambda: _batch("sim1-faults", "velocity", 45),
+    "parallel/paper-sim1/velocity": lambda: _parallel("paper-sim1", "velocity", 50),
+    "parallel/paper-sim2/residual": lambda: _parallel("paper-sim2", "residual", 45),
+    "gym/paper-sim1/velocity": lambda: _gym("paper-sim1", "velocity", 50),
+    "gym/sim1-faults/residual": lambda: _gym("sim1-faults", "residual", 45),
+}
+
+
+@pytest.mark.parametrize("case", sorted(DIGEST_CASES))
+def test_env_outputs_match_stored_digests(case):
+    got = DIGEST_CASES[case]()
+    if os.environ.get("SWARMHUNT_REGEN_DIGESTS") == "1":
+        stored = json.loads(ENV_DIGESTS.read_text()) if ENV_DIGESTS.is_file() else {}
+        stored[case] = got
+        ENV_DIGESTS.write_text(json.dumps(stored, indent=1, sort_keys=True) + "\n")
+        pytest.skip("digests regenerated")
+    stored = json.loads(ENV_DIGESTS.read_text())[case]
+    assert set(got) == set(stored), f"{case}: outputs changed: {set(got) ^ set(stored)}"
+    differ = sorted(k for k in stored if stored[k] != got[k])
+    assert not differ, f"{case}: outputs differ from the stored digests: {differ}"
