@@ -79,22 +79,23 @@ class BatchHuntEnv:
         w.step(actions)
         rewards = w.rew.copy()
         self._return += rewards.sum(axis=1)
-        term, trunc = w.done()
-        info = dict(period=w.period.copy(), captured=w.captured.copy())
+        term, trunc = (x.copy() for x in w.done())     # before the resets below rewrite them
+        period = w.period.copy()
+        info = dict(period=period, captured=term.copy(),
+                    episode_return=np.full(self.num_envs, np.nan),
+                    episode_length=np.zeros(self.num_envs, dtype=np.int64),
+                    final_obs=w.obs.copy())
         ended = np.flatnonzero(term | trunc)
-        info["episode_return"] = np.full(self.num_envs, np.nan)
-        info["episode_length"] = np.zeros(self.num_envs, dtype=np.int64)
-        info["final_obs"] = w.obs.copy()
         if len(ended):
             info["episode_return"][ended] = self._return[ended]
-            info["episode_length"][ended] = w.period[ended]
+            info["episode_length"][ended] = period[ended]
             self._return[ended] = 0.0
             self._episode[ended] += 1
             # exact (Python ints): a seed past 2^63 is an error, never a wrapped one
             w.reset_worlds(ended, [self._base + int(i) + int(e) * self.num_envs
                                    for i, e in zip(ended, self._episode[ended])])
         info["seed"] = w.seeds.copy()
-        return w.obs.copy(), rewards, term.copy(), trunc.copy(), info
+        return w.obs.copy(), rewards, term, trunc, info
 
     def state(self) -> np.ndarray:
         """(N, 5 m + 5) global states (see ``HuntWorlds.global_state``)."""

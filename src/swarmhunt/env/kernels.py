@@ -15,6 +15,7 @@ vector v of the world frame has robot-frame components (v·x̂', v·ŷ').
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 from numba import njit, prange
@@ -27,14 +28,11 @@ from ..engine.state import (
 from ..model.barriers import FB_MODE
 from ..model.status import ACTIVE, VANISHED, control_mode
 from ..model.params import (
-    P_GAMMA, P_HUNTING_RADIUS, P_PERCEIVE_PREY_VELOCITY, P_ROBOT_MAX_SPEED,
+    P_DISTANCE_CLAMP, P_GAMMA, P_HUNTING_RADIUS, P_PERCEIVE_PREY_VELOCITY, P_ROBOT_MAX_SPEED,
     P_ROBOT_SENSING_RADIUS,
 )
 from ..model.prey import PREY_PREV_X, PREY_PREV_Y, PREY_X, PREY_Y
-from ..model.sensing import (
-    object_kind, object_position, sense_all, uses_grid,
-)
-from ..model.svf import T_DIST, T_YX, T_YY, svf_terms
+from ..model.sensing import object_kind, object_position, sense_all, uses_grid
 
 # --- observation layout (per agent, float32), generated from this table --------------------
 # (name, size, meaning). ``last_action`` is present only with ``last_action=True``.
@@ -77,6 +75,41 @@ O_HEAD, O_MODE, O_LAST = OBS_OFFSET["heading"], OBS_OFFSET["control_mode"], OBS_
 REWARD_TERMS = ("radial", "spacing", "collision", "obstacle", "capture", "time")
 R_RADIAL, R_SPACING, R_COLLISION, R_OBSTACLE, R_CAPTURE, R_TIME = range(6)
 
+# --- the env's own arrays, one bundle (as the engine's, engine.state) -----------------------
+# Every array has a leading world axis and is allocated once (worlds.HuntWorlds), so that a
+# step allocates nothing of its own: actions (W, m, 2) the agents' actions as given (robot
+# frame) · frame (W, m, 2) each robot's ŷ' · last_act (W, m, 2) the clipped actions ·
+# weights (6,) the reward weights (REWARD_TERMS) · obs (W, m, D) float32 · rew (W, m) ·
+# radial (W, m) ‖p_j1‖ - c_r · spacing (W, m) |‖p_aj‖ - ‖p_bj‖| · n_robot, n_obstacle (W, m)
+# int64 the period's contacts per robot · term, trunc (W,) bool the episode's end (capture;
+# the period limit without capture) · limit (1,) int64 the period limit · nbr, nbr_dist
+# (W, m, 2) the observation's two nearest objects · gone (W, m) int64 the robots lost by a
+# vanish fault · cell_start, items, cell_of, cell_xy (W, ...) the neighbour grid's arrays
+# (``model.sensing.sense_all``; width 0 when the worlds are too small for it).
+# The observation's width D tells whether it ends with the last action (OBS_SIZE_FULL).
+EnvBuffers = namedtuple("EnvBuffers", "actions frame last_act weights obs rew radial spacing "
+                                      "n_robot n_obstacle term trunc limit nbr nbr_dist gone "
+                                      "cell_start items cell_of cell_xy")
+
+
+def new_buffers(W: int, m: int, n_all: int, obs_size: int, weights, limit: int) -> EnvBuffers:
+    """The :data:`EnvBuffers` of W worlds of m robots and n_all objects (robots + boundary
+    points), zeroed."""
+    g_n = n_all if uses_grid(m, n_all) else 0
+    return EnvBuffers(
+        actions=np.zeros((W, m, 2)), frame=np.zeros((W, m, 2)), last_act=np.zeros((W, m, 2)),
+        weights=np.asarray(weights, dtype=np.float64),
+        obs=np.zeros((W, m, obs_size), dtype=np.float32), rew=np.zeros((W, m)),
+        radial=np.zeros((W, m)), spacing=np.zeros((W, m)),
+        n_robot=np.zeros((W, m), dtype=np.int64), n_obstacle=np.zeros((W, m), dtype=np.int64),
+        term=np.zeros(W, dtype=np.bool_), trunc=np.zeros(W, dtype=np.bool_),
+        limit=np.array([limit], dtype=np.int64),
+        nbr=np.zeros((W, m, 2), dtype=np.int64), nbr_dist=np.zeros((W, m, 2)),
+        gone=np.zeros((W, m), dtype=np.int64),
+        cell_start=np.zeros((W, 4 * g_n + 17), dtype=np.int64),
+        items=np.zeros((W, g_n), dtype=np.int64), cell_of=np.zeros((W, g_n), dtype=np.int64),
+        cell_xy=np.zeros((W, g_n, 2)))
+
 
 @njit(cache=True)
 def _clip1(x):
@@ -84,28 +117,21 @@ def _clip1(x):
 
 
 @njit(cache=True)
-def observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacing):
+def observe_world(w, st, g, cfg, b):
     """Sense world w's current state (Sec 3.1: each robot's two nearest objects within s_r^H,
     the engine's own ``sense_all``) and write every agent's observation (``OBS_FIELDS``),
-    its robot frame ŷ' (frame[w, j]) and the reward's radial error ‖p_j1‖ - c_r and spacing
+    its robot frame ŷ' (b.frame[w, j]) and the reward's radial error ‖p_j1‖ - c_r and spacing
     |‖p_aj‖ - ‖p_bj‖| (0 when fewer than two objects are sensed, as in Fig 4's test)."""
     pose, pts, prey, fb, P = st.pose[w], st.pts[w], st.prey[w], st.fb[w], cfg.P[w]
     m = pose.shape[0]
-    nbr = np.empty((m, 2), dtype=np.int64)
-    nbr_dist = np.empty((m, 2))
+    nbr, nbr_dist, gone = b.nbr[w], b.nbr_dist[w], b.gone[w]
     s_r = P[P_ROBOT_SENSING_RADIUS]
-    n_all = m + pts.shape[0]
-    gone = np.zeros(m, dtype=np.int64)     # robots lost by a vanish fault are not sensed
-    any_gone = False
+    any_gone = False                       # robots lost by a vanish fault are not sensed
     for j in range(m):
-        if st.status[w, j] == VANISHED:
-            gone[j] = 1
-            any_gone = True
-    use_grid = uses_grid(m, n_all)
-    g_n = n_all if use_grid else 0
-    sense_all(pose, pts, g.pts_kind, s_r, use_grid, np.empty(4 * g_n + 17, dtype=np.int64),
-              np.empty(g_n, dtype=np.int64), np.empty(g_n, dtype=np.int64), np.empty((g_n, 2)),
-              nbr, nbr_dist, gone, any_gone)
+        gone[j] = 1 if st.status[w, j] == VANISHED else 0
+        any_gone = any_gone or gone[j] == 1
+    sense_all(pose, pts, g.pts_kind, s_r, b.items.shape[1] > 0, b.cell_start[w], b.items[w],
+              b.cell_of[w], b.cell_xy[w], nbr, nbr_dist, gone, any_gone)
     tx, ty = prey[PREY_X], prey[PREY_Y]
     c_r, v_m, gamma = P[P_HUNTING_RADIUS], P[P_ROBOT_MAX_SPEED], P[P_GAMMA]
     known = P[P_PERCEIVE_PREY_VELOCITY] != 0.0
@@ -113,16 +139,21 @@ def observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacin
     if known:        # as the engine perceives it (loop.run_world, eq 14)
         vhx = (tx - prey[PREY_PREV_X]) / gamma
         vhy = (ty - prey[PREY_PREV_Y]) / gamma
-    k = st.clock[w, CLK_PERIOD]
+    zmin = P[P_DISTANCE_CLAMP]
+    with_last = b.obs.shape[2] == OBS_SIZE_FULL
     for j in range(m):
-        t = svf_terms(j, pose, nbr, nbr_dist, pts, g.pts_kind, tx, ty, k, P)
-        yx, yy = t[T_YX], t[T_YY]
-        xx, xy = yy, -yx
-        frame[w, j, 0], frame[w, j, 1] = yx, yy
-        radial[w, j] = t[T_DIST] - c_r
-        spacing[w, j] = abs(nbr_dist[j, 0] - nbr_dist[j, 1]) if nbr[j, 1] >= 0 else 0.0
-        o = obs[w, j]
+        # ŷ' and ‖p_j1‖ (eq 2) as model.svf.svf_terms_at computes them, bit for bit
         px, py = tx - pose[j, 0], ty - pose[j, 1]
+        d1 = math.sqrt(px * px + py * py)
+        if d1 < zmin:
+            yx, yy = math.cos(pose[j, 2]), math.sin(pose[j, 2])
+        else:
+            yx, yy = px / d1, py / d1
+        xx, xy = yy, -yx
+        b.frame[w, j, 0], b.frame[w, j, 1] = yx, yy
+        b.radial[w, j] = d1 - c_r
+        b.spacing[w, j] = abs(nbr_dist[j, 0] - nbr_dist[j, 1]) if nbr[j, 1] >= 0 else 0.0
+        o = b.obs[w, j]
         o[O_TPOS] = (px * xx + py * xy) / c_r
         o[O_TPOS + 1] = (px * yx + py * yy) / c_r
         o[O_TVEL] = (vhx * xx + vhy * xy) / v_m
@@ -148,20 +179,20 @@ def observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacin
             o[O_MODE + q] = 0.0
         o[O_MODE + control_mode(fb[j, FB_MODE], st.status[w, j])] = 1.0
         if with_last:
-            o[O_LAST], o[O_LAST + 1] = last_act[w, j, 0], last_act[w, j, 1]
+            o[O_LAST], o[O_LAST + 1] = b.last_act[w, j, 0], b.last_act[w, j, 1]
 
 
 @njit(cache=True)
-def write_actions(w, st, cfg, actions, frame, last_act):
+def write_actions(w, st, cfg, b):
     """Agents' actions (m, 2) in [-1, 1]² (clipped), robot frame (x', y'), into world w's
     ``act`` (world frame, L/T): v = v_m^H (a_x' x̂' + a_y' ŷ'). A zero component is written as
     -0.0, for which x + (-0.0) == x holds bit for bit: a zero residual leaves SVF's decision
     (dispatch.RESIDUAL) exactly as ``simulate`` computes it."""
     v_m = cfg.P[w, P_ROBOT_MAX_SPEED]
-    for j in range(actions.shape[1]):
-        ax, ay = _clip1(actions[w, j, 0]), _clip1(actions[w, j, 1])
-        last_act[w, j, 0], last_act[w, j, 1] = ax, ay
-        yx, yy = frame[w, j, 0], frame[w, j, 1]
+    for j in range(b.actions.shape[1]):
+        ax, ay = _clip1(b.actions[w, j, 0]), _clip1(b.actions[w, j, 1])
+        b.last_act[w, j, 0], b.last_act[w, j, 1] = ax, ay
+        yx, yy = b.frame[w, j, 0], b.frame[w, j, 1]
         vx = v_m * (ax * yy + ay * yx)           # x̂' = (yy, -yx)
         vy = v_m * (-ax * yx + ay * yy)
         st.act[w, j, 0] = -0.0 if vx == 0.0 else vx
@@ -188,67 +219,95 @@ def _contacts(w, st, n_robot, n_obstacle):
 
 
 @njit(cache=True)
-def step_world(w, st, g, cfg, rec, ctl0, actions, frame, last_act, with_last, weights, obs,
-               rew, radial, spacing, n_robot, n_obstacle):
+def _episode_end(w, st, b):
+    """World w's terminated (capture, Fig 4's test) and truncated (the period limit reached
+    without capture) flags."""
+    cap = st.clock[w, CLK_CAPTURE] >= 0
+    b.term[w] = cap
+    b.trunc[w] = not cap and st.clock[w, CLK_PERIOD] >= b.limit[0]
+
+
+@njit(cache=True)
+def _control(ctl0, k_stop):
+    return Control(k_stop, ctl0.stop_on_capture, ctl0.disable_on_contact, ctl0.record,
+                   ctl0.rec_every, ctl0.faults)
+
+
+@njit(cache=True)
+def step_world(w, st, g, cfg, rec, ctl0, b):
     """One period of world w: actions → ``run_world`` (k → k + 1) → observations, rewards."""
-    write_actions(w, st, cfg, actions, frame, last_act)
+    write_actions(w, st, cfg, b)
     st.clock[w, CLK_CONTACTS] = 0
     k = st.clock[w, CLK_PERIOD]
     before = st.clock[w, CLK_CAPTURE] >= 0
-    run_world(w, st, g, cfg, rec, Control(k + 1, ctl0.stop_on_capture, ctl0.disable_on_contact,
-                                          ctl0.record, ctl0.rec_every, ctl0.faults),
-              *GENERAL)
-    _contacts(w, st, n_robot, n_obstacle)
-    observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacing)
+    run_world(w, st, g, cfg, rec, _control(ctl0, k + 1), *GENERAL)
+    _contacts(w, st, b.n_robot, b.n_obstacle)
+    observe_world(w, st, g, cfg, b)
+    _episode_end(w, st, b)
     c_r = cfg.P[w, P_HUNTING_RADIUS]
+    weights, rew = b.weights, b.rew
     # Fig 4's test ignores disabled robots, so it passes once every robot is disabled: that
     # ends the episode (as in simulate) but earns no capture bonus
     active = False
     for j in range(rew.shape[1]):
         active = active or st.status[w, j] == ACTIVE
-    bonus = weights[R_CAPTURE] if st.clock[w, CLK_CAPTURE] >= 0 and not before and active \
-        else 0.0
+    bonus = weights[R_CAPTURE] if b.term[w] and not before and active else 0.0
     for j in range(rew.shape[1]):
-        rew[w, j] = (-weights[R_RADIAL] * abs(radial[w, j]) / c_r
-                     - weights[R_SPACING] * spacing[w, j] / c_r
-                     - weights[R_COLLISION] * n_robot[w, j]
-                     - weights[R_OBSTACLE] * n_obstacle[w, j]
+        rew[w, j] = (-weights[R_RADIAL] * abs(b.radial[w, j]) / c_r
+                     - weights[R_SPACING] * b.spacing[w, j] / c_r
+                     - weights[R_COLLISION] * b.n_robot[w, j]
+                     - weights[R_OBSTACLE] * b.n_obstacle[w, j]
                      + bonus - weights[R_TIME])
 
 
 @njit(cache=True)
-def sense_world(w, st, g, cfg, rec, ctl0, last_act, with_last, obs, frame, radial, spacing):
+def sense_world(w, st, g, cfg, rec, ctl0, b):
     """World w's state as it is (after a reset): the engine re-senses it (obstacle points at
     t = kΓ, Fig 4's termination test; ``run_world`` at k_stop = k moves nothing), then the
     observations."""
-    k = st.clock[w, CLK_PERIOD]
-    run_world(w, st, g, cfg, rec, Control(k, ctl0.stop_on_capture, ctl0.disable_on_contact,
-                                          ctl0.record, ctl0.rec_every, ctl0.faults),
-              *GENERAL)
-    observe_world(w, st, g, cfg, last_act, with_last, obs, frame, radial, spacing)
+    run_world(w, st, g, cfg, rec, _control(ctl0, st.clock[w, CLK_PERIOD]), *GENERAL)
+    observe_world(w, st, g, cfg, b)
+    _episode_end(w, st, b)
 
 
 @njit(cache=True)
-def step_serial(st, g, cfg, rec, ctl0, actions, frame, last_act, with_last, weights, obs, rew,
-                radial, spacing, n_robot, n_obstacle):
-    """:func:`step_world` for every world, on one core."""
+def finite_actions(b):
+    """Whether every action component is finite (checked before any world moves)."""
+    a = b.actions
+    for w in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            if not (math.isfinite(a[w, j, 0]) and math.isfinite(a[w, j, 1])):
+                return False
+    return True
+
+
+@njit(cache=True)
+def step_serial(st, g, cfg, rec, ctl0, b):
+    """:func:`step_world` for every world, on one core; False (nothing stepped) when an
+    action is not finite."""
+    if not finite_actions(b):
+        return False
     for w in range(st.pose.shape[0]):
-        step_world(w, st, g, cfg, rec, ctl0, actions, frame, last_act, with_last, weights, obs,
-                   rew, radial, spacing, n_robot, n_obstacle)
+        step_world(w, st, g, cfg, rec, ctl0, b)
+    return True
 
 
 @njit(cache=True, parallel=True)
-def step_parallel(st, g, cfg, rec, ctl0, actions, frame, last_act, with_last, weights, obs,
-                  rew, radial, spacing, n_robot, n_obstacle):
-    """:func:`step_world` for every world, spread over all cores (``numba.prange``)."""
+def step_parallel(st, g, cfg, rec, ctl0, b):
+    """:func:`step_world` for every world, spread over all cores (``numba.prange``); False
+    (nothing stepped) when an action is not finite."""
+    if not finite_actions(b):
+        return False
     for w in prange(st.pose.shape[0]):
-        step_world(w, st, g, cfg, rec, ctl0, actions, frame, last_act, with_last, weights, obs,
-                   rew, radial, spacing, n_robot, n_obstacle)
+        step_world(w, st, g, cfg, rec, ctl0, b)
+    return True
 
 
 @njit(cache=True)
-def sense_some(idx, st, g, cfg, rec, ctl0, last_act, with_last, obs, frame, radial, spacing):
-    """:func:`sense_world` for the worlds listed in ``idx``."""
+def sense_some(idx, st, g, cfg, rec, ctl0, b):
+    """:func:`sense_world` for the worlds listed in ``idx``, their last actions zeroed."""
     for q in range(idx.shape[0]):
-        sense_world(idx[q], st, g, cfg, rec, ctl0, last_act, with_last, obs, frame, radial,
-                    spacing)
+        w = idx[q]
+        for j in range(b.last_act.shape[1]):
+            b.last_act[w, j, 0], b.last_act[w, j, 1] = 0.0, 0.0
+        sense_world(w, st, g, cfg, rec, ctl0, b)

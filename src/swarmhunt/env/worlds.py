@@ -128,8 +128,9 @@ class HuntWorlds:
         self.template = make_world(sc, sc.seed, max_contacts=cap)
         self.geometry = self.template.geometry
         W = self.num
-        per_world = (sum(a.nbytes for a in (*self.template.state, *self.template.config))
-                     + m * (4 * self.obs_size + 8 * 12))       # + obs, rew, frame, ... below
+        one = K.new_buffers(1, m, m + self.geometry.pts_body.shape[0], self.obs_size,
+                            self.weights, self.max_periods)
+        per_world = sum(a.nbytes for a in (*self.template.state, *self.template.config, *one))
         if W * per_world > MAX_WORLD_BYTES:
             raise ValueError(f"num_envs = {W}: the worlds would take about "
                              f"{W * per_world / 2 ** 30:,.1f} GiB ({per_world:,} bytes each), "
@@ -142,14 +143,14 @@ class HuntWorlds:
         self.ctl = control(0, True, sc.on_collision == "disable", False, 1, self.faults)
         self.kernel = K.step_parallel if parallel else K.step_serial
         _say_compiling(self.kernel)
-        self.obs = np.zeros((W, m, self.obs_size), dtype=np.float32)
-        self.rew = np.zeros((W, m))
-        self.frame = np.zeros((W, m, 2))
-        self.last_act = np.zeros((W, m, 2))
-        self.radial = np.zeros((W, m))
-        self.spacing = np.zeros((W, m))
-        self.n_robot = np.zeros((W, m), dtype=np.int64)
-        self.n_obstacle = np.zeros((W, m), dtype=np.int64)
+        self.buffers = K.new_buffers(W, m, m + self.geometry.pts_body.shape[0], self.obs_size,
+                                     self.weights, self.max_periods)
+        b = self.buffers     # the arrays the faces read, by their names
+        self.obs, self.rew, self.frame, self.last_act = b.obs, b.rew, b.frame, b.last_act
+        self.radial, self.spacing, self.n_robot, self.n_obstacle = (
+            b.radial, b.spacing, b.n_robot, b.n_obstacle)
+        self._args = (self.state, self.geometry, self.config, _EMPTY_RECORD, self.ctl, b)
+        self._step = None    # the kernel's compiled entry point, once known (_entry)
         self.seeds = np.zeros(W, dtype=np.int64)
 
     # --- reset ----------------------------------------------------------------------------
@@ -186,26 +187,24 @@ class HuntWorlds:
         self._sense(idx)
 
     def _sense(self, idx) -> None:
-        st = self.state
-        self.last_act[idx] = 0.0
-        K.sense_some(idx, st, self.geometry, self.config, _EMPTY_RECORD, self.ctl,
-                     self.last_act, self.last_action, self.obs, self.frame, self.radial,
-                     self.spacing)
+        K.sense_some(idx, *self._args)
 
     # --- step -----------------------------------------------------------------------------
     def step(self, actions) -> None:
         """One period of every world with ``actions`` (W, m, 2), robot frame, in [-1, 1]
         (clipped; non-finite values are an error)."""
-        a = np.asarray(actions, dtype=np.float64)
+        a = actions if isinstance(actions, np.ndarray) and actions.dtype.kind == "f" \
+            else np.asarray(actions, dtype=np.float64)
         if a.shape != (self.num, self.m, 2):
             raise ValueError(f"actions: shape {a.shape}, expected {(self.num, self.m, 2)} "
                              "(worlds, robots, (x', y'))")
-        if not np.all(np.isfinite(a)):
+        np.copyto(self.buffers.actions, a)
+        if self._step is None:
+            ok, self._step = self.kernel(*self._args), _entry(self.kernel, self._args)
+        else:
+            ok = self._step(*self._args)
+        if not ok:
             raise ValueError("actions: every component must be finite (NaN or inf given)")
-        self.kernel(self.state, self.geometry, self.config, _EMPTY_RECORD, self.ctl,
-                    np.ascontiguousarray(a), self.frame, self.last_act, self.last_action,
-                    self.weights, self.obs, self.rew, self.radial, self.spacing, self.n_robot,
-                    self.n_obstacle)
 
     # --- views ----------------------------------------------------------------------------
     @property
@@ -218,9 +217,9 @@ class HuntWorlds:
 
     def done(self) -> tuple[np.ndarray, np.ndarray]:
         """(terminated, truncated) per world: capture (Fig 4's test, ``CLK_CAPTURE``), or the
-        period limit reached without capture."""
-        cap = self.captured
-        return cap, ~cap & (self.period >= self.max_periods)
+        period limit reached without capture. The kernels' own arrays, rewritten by the next
+        step or reset: copy them to keep them."""
+        return self.buffers.term, self.buffers.trunc
 
     def global_state(self) -> np.ndarray:
         """(W, 5 m + 5) float32 per world, for centralised critics (world frame): per robot
@@ -238,6 +237,16 @@ class HuntWorlds:
         tail = np.stack([tx[:, 0] / c_r, ty[:, 0] / c_r, np.cos(h), np.sin(h),
                          self.period / self.max_periods], axis=-1)
         return np.concatenate([rob, tail], axis=1).astype(np.float32)
+
+
+def _entry(kernel, args):
+    """The compiled entry point of ``kernel`` for ``args`` (None if there is none): calling it
+    skips the dispatcher's typing of the bundles' arrays on every step, which costs more than
+    a 12-robot period (the arrays are the same objects each step, so the types are too)."""
+    from numba import typeof
+
+    compiled = kernel.overloads.get(tuple(typeof(a) for a in args))
+    return None if compiled is None else compiled.entry_point
 
 
 _SAID = []
