@@ -9,6 +9,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from ..engine.state import CLK_CAPTURE, CLK_PERIOD
 from .render import History, render_env
 from .spaces import obs_bounds
 from .worlds import REWARD_DOC, SEED_LIMIT, HuntWorlds, check_seed
@@ -81,16 +82,19 @@ class HuntGymEnv(gymnasium.Env):
         w.step(a.reshape(1, w.m, 2))
         if self._history is not None:
             self._history.add(w)
-        term, trunc = (bool(x[0]) for x in w.done())
+        term, trunc = bool(w.buffers.term[0]), bool(w.buffers.trunc[0])
         self._ended = term or trunc
-        r = w.rew[0].mean() if self.team_reward == "mean" else w.rew[0].sum()
+        r = np.add.reduce(w.rew[0])         # ndarray.sum; / m is ndarray.mean, bit for bit
+        if self.team_reward == "mean":
+            r = r / w.m
         return w.obs[0].reshape(-1).copy(), float(r), term, trunc, self._info()
 
     def _info(self) -> dict:
         w = self.worlds
-        return dict(period=int(w.period[0]), captured=bool(w.captured[0]),
-                    robot_contacts=int(w.n_robot[0].sum()) // 2,
-                    obstacle_contacts=int(w.n_obstacle[0].sum()))
+        robot, obstacle = w.buffers.contacts[0].tolist()
+        return {"period": int(w.state.clock[0, CLK_PERIOD]),
+                "captured": bool(w.state.clock[0, CLK_CAPTURE] >= 0),
+                "robot_contacts": robot, "obstacle_contacts": obstacle}
 
     render = render_env
 

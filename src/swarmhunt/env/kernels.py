@@ -81,14 +81,15 @@ R_RADIAL, R_SPACING, R_COLLISION, R_OBSTACLE, R_CAPTURE, R_TIME = range(6)
 # frame) · frame (W, m, 2) each robot's ŷ' · last_act (W, m, 2) the clipped actions ·
 # weights (6,) the reward weights (REWARD_TERMS) · obs (W, m, D) float32 · rew (W, m) ·
 # radial (W, m) ‖p_j1‖ - c_r · spacing (W, m) |‖p_aj‖ - ‖p_bj‖| · n_robot, n_obstacle (W, m)
-# int64 the period's contacts per robot · term, trunc (W,) bool the episode's end (capture;
+# int64 the period's contacts per robot · contacts (W, 2) int64 the period's robot-robot and
+# robot-obstacle contacts of the world (each pair once) · term, trunc (W,) bool the episode's end (capture;
 # the period limit without capture) · limit (1,) int64 the period limit · nbr, nbr_dist
 # (W, m, 2) the observation's two nearest objects · gone (W, m) int64 the robots lost by a
 # vanish fault · cell_start, items, cell_of, cell_xy (W, ...) the neighbour grid's arrays
 # (``model.sensing.sense_all``; width 0 when the worlds are too small for it).
 # The observation's width D tells whether it ends with the last action (OBS_SIZE_FULL).
 EnvBuffers = namedtuple("EnvBuffers", "actions frame last_act weights obs rew radial spacing "
-                                      "n_robot n_obstacle term trunc limit nbr nbr_dist gone "
+                                      "n_robot n_obstacle contacts term trunc limit nbr nbr_dist gone "
                                       "cell_start items cell_of cell_xy")
 
 
@@ -102,6 +103,7 @@ def new_buffers(W: int, m: int, n_all: int, obs_size: int, weights, limit: int) 
         obs=np.zeros((W, m, obs_size), dtype=np.float32), rew=np.zeros((W, m)),
         radial=np.zeros((W, m)), spacing=np.zeros((W, m)),
         n_robot=np.zeros((W, m), dtype=np.int64), n_obstacle=np.zeros((W, m), dtype=np.int64),
+        contacts=np.zeros((W, 2), dtype=np.int64),
         term=np.zeros(W, dtype=np.bool_), trunc=np.zeros(W, dtype=np.bool_),
         limit=np.array([limit], dtype=np.int64),
         nbr=np.zeros((W, m, 2), dtype=np.int64), nbr_dist=np.zeros((W, m, 2)),
@@ -200,13 +202,15 @@ def write_actions(w, st, cfg, b):
 
 
 @njit(cache=True)
-def _contacts(w, st, n_robot, n_obstacle):
-    """Robot-robot and robot-obstacle contact records of world w's last period, per robot
-    (the env empties the buffer before each period; it holds a period's worth)."""
+def _contacts(w, st, b):
+    """Robot-robot and robot-obstacle contact records of world w's last period, per robot and
+    in all (the env empties the buffer before each period; it holds a period's worth)."""
     n = min(st.clock[w, CLK_CONTACTS], st.contacts.shape[1])
+    n_robot, n_obstacle = b.n_robot, b.n_obstacle
     for j in range(n_robot.shape[1]):
         n_robot[w, j] = 0
         n_obstacle[w, j] = 0
+    b.contacts[w, 0], b.contacts[w, 1] = 0, 0
     for q in range(n):
         r = int(st.contacts[w, q, C_ROBOT])
         if r < 0:
@@ -214,8 +218,10 @@ def _contacts(w, st, n_robot, n_obstacle):
         if st.contacts[w, q, C_OTHER_KIND] == CONTACT_ROBOT:
             n_robot[w, r] += 1
             n_robot[w, int(st.contacts[w, q, C_OTHER])] += 1
+            b.contacts[w, 0] += 1
         elif st.contacts[w, q, C_OTHER_KIND] == CONTACT_OBSTACLE:
             n_obstacle[w, r] += 1
+            b.contacts[w, 1] += 1
 
 
 @njit(cache=True)
@@ -241,7 +247,7 @@ def step_world(w, st, g, cfg, rec, ctl0, b):
     k = st.clock[w, CLK_PERIOD]
     before = st.clock[w, CLK_CAPTURE] >= 0
     run_world(w, st, g, cfg, rec, _control(ctl0, k + 1), *GENERAL)
-    _contacts(w, st, b.n_robot, b.n_obstacle)
+    _contacts(w, st, b)
     observe_world(w, st, g, cfg, b)
     _episode_end(w, st, b)
     c_r = cfg.P[w, P_HUNTING_RADIUS]

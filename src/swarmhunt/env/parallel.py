@@ -8,6 +8,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from ..engine.state import CLK_CAPTURE, CLK_PERIOD
 from .render import History, render_env
 from .spaces import obs_bounds, state_bounds
 from .worlds import REWARD_DOC, SEED_LIMIT, HuntWorlds, check_seed
@@ -56,6 +57,7 @@ class HuntParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         m = self.worlds.m
         self.possible_agents = [f"robot_{j}" for j in range(m)]
+        self._agent_set = set(self.possible_agents)
         self.agents = []
         lo, hi = obs_bounds(last_action)
         self._obs_space = {a: spaces.Box(lo, hi, dtype=np.float32) for a in self.possible_agents}
@@ -94,11 +96,12 @@ class HuntParallelEnv(ParallelEnv):
             raise RuntimeError("step() before reset(): call reset() first")
         if not self.agents:
             raise RuntimeError("step() after the episode ended: call reset() first")
-        unknown = sorted(set(actions) - set(self.agents))
-        missing = [a for a in self.agents if a not in actions]
-        if unknown or missing:
-            raise ValueError(f"actions: give one per agent of {self.agents[0]}.."
-                             f"{self.agents[-1]}; unknown {unknown}, missing {missing}")
+        if not (isinstance(actions, dict) and actions.keys() == self._agent_set):
+            unknown = sorted(set(actions) - set(self.agents))
+            missing = [a for a in self.agents if a not in actions]
+            if unknown or missing:
+                raise ValueError(f"actions: give one per agent of {self.agents[0]}.."
+                                 f"{self.agents[-1]}; unknown {unknown}, missing {missing}")
         try:
             self._actions[0] = np.array([actions[a] for a in self.possible_agents],
                                         dtype=np.float64).reshape(len(self.possible_agents), 2)
@@ -108,7 +111,7 @@ class HuntParallelEnv(ParallelEnv):
         w.step(self._actions)
         if self._history is not None:
             self._history.add(w)
-        term, trunc = (bool(x[0]) for x in w.done())
+        term, trunc = bool(w.buffers.term[0]), bool(w.buffers.trunc[0])
         obs = self._observations()
         rewards = dict(zip(self.agents, w.rew[0].tolist()))
         terminations = dict.fromkeys(self.agents, term)
@@ -126,9 +129,9 @@ class HuntParallelEnv(ParallelEnv):
         """Per agent: period, captured, radial_error ‖p_j1‖ - c_r, robot_contacts and
         obstacle_contacts of the last period."""
         w = self.worlds
-        k, cap = int(w.period[0]), bool(w.captured[0])
-        return {a: dict(period=k, captured=cap, radial_error=r, robot_contacts=nr,
-                        obstacle_contacts=no)
+        k, cap = int(w.state.clock[0, CLK_PERIOD]), bool(w.state.clock[0, CLK_CAPTURE] >= 0)
+        return {a: {"period": k, "captured": cap, "radial_error": r, "robot_contacts": nr,
+                    "obstacle_contacts": no}
                 for a, r, nr, no in zip(self.agents, w.radial[0].tolist(),
                                         w.n_robot[0].tolist(), w.n_obstacle[0].tolist())}
 
