@@ -290,7 +290,7 @@ def _limited(j, pose, plan, gamma, s_r, r, margin, pts=NO_PTS, pad=NO_PAD):
 
 
 def _pair_min(pose, i, j, pi, pj, gamma):
-    return min_distance_cs(pose[i, 0], pose[i, 1], *pi, pose[j, 0], pose[j, 1], *pj, gamma,
+    return min_distance_cs((pose[i, 0], pose[i, 1], *pi), (pose[j, 0], pose[j, 1], *pj), gamma,
                            A_M, math.inf)
 
 
@@ -392,8 +392,9 @@ def test_robots_keep_off_moving_points_grown_by_their_travel(padded):
         lim = _limited(0, pose, _plan(rng, gamma), gamma, 50.0, r, margin, pts, pad)
         for k in range(n):
             b = rng.uniform(-math.pi, math.pi)
-            dk = min_distance_cs(0.0, 0.0, *lim, pts[k, 0], pts[k, 1], math.cos(b), math.sin(b),
-                                 0.0, speed[k], gamma, A_M, math.inf)
+            dk = min_distance_cs((0.0, 0.0, *lim), (pts[k, 0], pts[k, 1], math.cos(b),
+                                                    math.sin(b), 0.0, speed[k]), gamma, A_M,
+                                 math.inf)
             if padded:
                 assert dk >= r + margin - 1e-9
             violations += dk < r + margin - 1e-9

@@ -356,9 +356,10 @@ def _period_min_distance(s, x, lim, k, use_grid, grid_on, grid, any_gone):
             else:                            # (no start direction: both travels)
                 low = d0 - si - trav[j]
             if low < max(min(best, skip), 2.0 * radius):
-                d = min_distance_cs(pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i, 1],
-                                    plan[i, 2], pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1],
-                                    plan[j, 1], plan[j, 2], gamma, a_m, max(best, 2.0 * radius))
+                d = min_distance_cs((pose[i, 0], pose[i, 1], hcs[i, 0], hcs[i, 1], plan[i, 1],
+                                     plan[i, 2]), (pose[j, 0], pose[j, 1], hcs[j, 0], hcs[j, 1],
+                                                   plan[j, 1], plan[j, 2]),
+                                    gamma, a_m, max(best, 2.0 * radius))
                 if d < best:
                     best = d
                 if d < 2.0 * radius and not (status[i] != ACTIVE and status[j] != ACTIVE):
@@ -448,8 +449,8 @@ def _perceive(j, k, s, g, x, P, F, tx, ty):
                 d[c] = math.sqrt((ox - xj) ** 2 + (oy - yj) ** 2)
             xy[2 * c], xy[2 * c + 1] = ox, oy
     ia, ib = nbr[j, 0], nbr[j, 1]
-    t = svf_terms_at(j, xj, yj, pose[j, 2], ia, object_kind(ia, m, pts_kind), xy[0], xy[1],
-                     d[0], ib, object_kind(ib, m, pts_kind), xy[2], xy[3], d[1], ex, ey, k, P)
+    t = svf_terms_at(j, (xj, yj, pose[j, 2]), (ia, object_kind(ia, m, pts_kind), xy[0], xy[1],
+                     d[0]), (ib, object_kind(ib, m, pts_kind), xy[2], xy[3], d[1]), (ex, ey), k, P)
     for c in range(N_TERMS):
         pterms[j, c] = t[c]
         held[j, H_TERMS + c] = t[c]
@@ -494,11 +495,12 @@ def _sense(s, g, x, s_r, use_grid, grid_on, faults, any_gone):
     """Sense (Sec 3.1): every robot's two nearest objects within s_r^H into ``x.nbr`` /
     ``x.nbr_dist``; returns the neighbour grid (a dummy without it). Without faults no robot
     can be gone, and the sensing without the ``gone`` test is compiled."""
+    grid = (use_grid, x.cell_start, x.items, x.cell_of, x.cell_xy)
     if faults is not None:
-        return sense_all(s.pose, s.pts, g.pts_kind, s_r, use_grid, x.cell_start, x.items,
-                         x.cell_of, x.cell_xy, x.nbr, x.nbr_dist, x.gone, any_gone, grid_on)
-    return sense_all(s.pose, s.pts, g.pts_kind, s_r, use_grid, x.cell_start, x.items,
-                     x.cell_of, x.cell_xy, x.nbr, x.nbr_dist, None, False, grid_on)
+        return sense_all(s.pose, (s.pts, g.pts_kind), s_r, grid, (x.nbr, x.nbr_dist),
+                         (x.gone, any_gone), grid_on)
+    return sense_all(s.pose, (s.pts, g.pts_kind), s_r, grid, (x.nbr, x.nbr_dist),
+                     (None, False), grid_on)
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -132,8 +132,9 @@ def observe_world(w, st, g, cfg, b):
     for j in range(m):
         gone[j] = 1 if st.status[w, j] == VANISHED else 0
         any_gone = any_gone or gone[j] == 1
-    sense_all(pose, pts, g.pts_kind, s_r, b.items.shape[1] > 0, b.cell_start[w], b.items[w],
-              b.cell_of[w], b.cell_xy[w], nbr, nbr_dist, gone, any_gone)
+    sense_all(pose, (pts, g.pts_kind), s_r,
+              (b.items.shape[1] > 0, b.cell_start[w], b.items[w], b.cell_of[w], b.cell_xy[w]),
+              (nbr, nbr_dist), (gone, any_gone))
     tx, ty = prey[PREY_X], prey[PREY_Y]
     c_r, v_m, gamma = P[P_HUNTING_RADIUS], P[P_ROBOT_MAX_SPEED], P[P_GAMMA]
     known = P[P_PERCEIVE_PREY_VELOCITY] != 0.0

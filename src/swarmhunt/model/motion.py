@@ -215,15 +215,17 @@ def _phase_poly(x0, y0, c, s, t_turn, v_f, a_m, t, t_mid):
 
 
 @njit(cache=True)
-def _piece_min(xi, yi, ci, si, ti, vi, xj, yj, cj, sj, tj, vj, a_m, t0, t1, cutoff):
+def _piece_min(ri, rj, a_m, t0, t1, cutoff):
     """Minimum squared distance of two robots over [t0, t1] (one motion phase each): exact
     whenever it can be below ``cutoff`` (L); otherwise the smaller end value, itself ≥ cutoff.
-    (t, v): each robot's turning time t_n (T) and cruise speed v_f (L/T) from its plan.
+    ri, rj: each robot as (x, y, cos, sin, t, v) (:func:`min_distance_cs`).
 
     The relative position is A + Bτ + Cτ². A piece whose ends and largest relative speed
     (|B| + 2|C|L) keep it above the cutoff is not solved; with C = 0 the minimum of the
     quadratic is closed form; otherwise the quartic's derivative is solved (cubic).
     """
+    xi, yi, ci, si, ti, vi = ri
+    xj, yj, cj, sj, tj, vj = rj
     tm = 0.5 * (t0 + t1)
     L = t1 - t0
     ax, ay, bx, by, cx, cy = _phase_poly(xi, yi, ci, si, ti, vi, a_m, t0, tm)
@@ -261,17 +263,19 @@ def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m, cutoff=
     roots of its derivative. With a ``cutoff`` the result is exact whenever it is below the
     cutoff, and otherwise some distance the pair really has in the period (≥ cutoff).
     """
-    return min_distance_cs(xi, yi, math.cos(thi + pi[0]), math.sin(thi + pi[0]), pi[1], pi[2],
-                           xj, yj, math.cos(thj + pj[0]), math.sin(thj + pj[0]), pj[1], pj[2],
+    return min_distance_cs((xi, yi, math.cos(thi + pi[0]), math.sin(thi + pi[0]), pi[1], pi[2]),
+                           (xj, yj, math.cos(thj + pj[0]), math.sin(thj + pj[0]), pj[1], pj[2]),
                            gamma, a_m, cutoff)
 
 
 @njit(cache=True)
-def min_distance_cs(xi, yi, ci, si, ti, vi, xj, yj, cj, sj, tj, vj, gamma, a_m, cutoff):
-    """:func:`min_distance_in_period` with each robot's heading after its turn given as its
-    cosine and sine (computed once per robot and period by the engine), and its plan as the
-    turning time t (T) and cruise speed v (L/T): scalars, not a plan row, because an array
-    argument costs two atomic reference-count updates per call (docs/performance.md)."""
+def min_distance_cs(ri, rj, gamma, a_m, cutoff):
+    """:func:`min_distance_in_period` with each robot given as a tuple (x, y, cos, sin, t, v):
+    its start position (L), the cosine and sine of its heading after its turn (computed once
+    per robot and period by the engine), its turning time t (T) and cruise speed v (L/T):
+    scalars, not a plan row, because an array argument costs two atomic reference-count
+    updates per call (docs/performance.md). gamma: Γ (T); a_m: a_m^H (L/T²); cutoff (L)."""
+    ti, vi, tj, vj = ri[4], ri[5], rj[4], rj[5]
     a0 = min(max(ti, 0.0), gamma)
     a1 = min(ti + (vi / a_m if vi > 0 else 0.0), gamma)
     b0 = min(max(tj, 0.0), gamma)
@@ -280,11 +284,10 @@ def min_distance_cs(xi, yi, ci, si, ti, vi, xj, yj, cj, sj, tj, vj, gamma, a_m, 
     s0, s3 = min(a0, b0), max(a1, b1)
     u, v = max(a0, b0), min(a1, b1)
     s1, s2 = min(u, v), max(u, v)
-    best = _piece_min(xi, yi, ci, si, ti, vi, xj, yj, cj, sj, tj, vj, a_m, 0.0, s0, cutoff)
+    best = _piece_min(ri, rj, a_m, 0.0, s0, cutoff)
     lo = s0
     for hi in (s1, s2, s3, gamma):
         if hi > lo:
-            best = min(best, _piece_min(xi, yi, ci, si, ti, vi, xj, yj, cj, sj, tj, vj, a_m,
-                                        lo, hi, cutoff))
+            best = min(best, _piece_min(ri, rj, a_m, lo, hi, cutoff))
             lo = hi
     return math.sqrt(max(best, 0.0))

@@ -235,16 +235,21 @@ def robots_near(i, radius, pose, grid, cell_start, items, out):
 
 
 @njit(cache=True)
-def sense_all(pose, pts, pts_kind, s_r, use_grid, cell_start, items, cell_of, cell_xy, nbr,
-              nbr_dist, gone, any_gone, grid_code=True):
-    """Sec 3.1 for every robot: the two nearest objects within s_r into ``nbr`` /
-    ``nbr_dist``, through the grid when ``use_grid`` (its arrays as :func:`build_grid` needs
-    them) or by brute force; robots flagged in ``gone`` are not sensed when ``any_gone``.
-    Returns the grid (x0, y0, h, nx, ny), a dummy without it. The engine and the RL
-    environment's observations both sense through here. (``gone`` may be None: no robot is
-    gone; the searches without it are passed an explicit None, so that they compile once.)
-    ``grid_code`` None leaves the grid code out of the compiled function (the engine's
-    compile-time switch for worlds too small for the grid); then ``use_grid`` must be False."""
+def sense_all(pose, objects, s_r, grid_arrays, out, gone, grid_code=True):
+    """Sec 3.1 for every robot: the two nearest objects within s_r (L, > 0) into
+    ``out`` = (nbr, nbr_dist), through the grid when ``grid_arrays`` = (use_grid, cell_start,
+    items, cell_of, cell_xy) says so (its arrays as :func:`build_grid` needs them) or by brute
+    force. objects: (pts, pts_kind), the obstacle boundary points and their kinds k'. gone:
+    (gone, any_gone): robots flagged in ``gone`` are not sensed when ``any_gone`` (``gone``
+    may be None: no robot is gone; the searches without it are passed an explicit None, so
+    that they compile once). Returns the grid (x0, y0, h, nx, ny), a dummy without it. The
+    engine and the RL environment's observations both sense through here. ``grid_code`` None
+    leaves the grid code out of the compiled function (the engine's compile-time switch for
+    worlds too small for the grid); then ``use_grid`` must be False."""
+    pts, pts_kind = objects
+    use_grid, cell_start, items, cell_of, cell_xy = grid_arrays
+    nbr, nbr_dist = out
+    gone, any_gone = gone
     m = pose.shape[0]
     grid = (0.0, 0.0, 1.0, 1, 1)
     if grid_code is not None and use_grid:

@@ -60,22 +60,29 @@ def svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, n_c, P):
     ia, ib = nbr[j, 0], nbr[j, 1]
     ax, ay = object_position(ia, pose, pts) if ia >= 0 else (0.0, 0.0)
     bx, by = object_position(ib, pose, pts) if ib >= 0 else (0.0, 0.0)
-    return svf_terms_at(j, pose[j, 0], pose[j, 1], pose[j, 2], ia, object_kind(ia, m, pts_kind),
-                        ax, ay, nbr_dist[j, 0], ib, object_kind(ib, m, pts_kind), bx, by,
-                        nbr_dist[j, 1], tx, ty, n_c, P)
+    return svf_terms_at(j, (pose[j, 0], pose[j, 1], pose[j, 2]),
+                        (ia, object_kind(ia, m, pts_kind), ax, ay, nbr_dist[j, 0]),
+                        (ib, object_kind(ib, m, pts_kind), bx, by, nbr_dist[j, 1]), (tx, ty),
+                        n_c, P)
 
 
 @njit(cache=True)
-def svf_terms_at(j, xj, yj, thj, ia, ka, ax, ay, da, ib, kb, bx, by, db, tx, ty, n_c, P):
-    """Eqs (2), (3), (4), (9) for robot j at pose (xj, yj, θj) (L, L, rad), given where it
-    perceives the target (tx, ty) and its two nearest objects: ids ia, ib (-1 none; the ids
-    only break the tie of coincident objects), kinds k', positions and distances (L). Faults
-    (sensor noise) pass perceived positions here; :func:`svf_terms` passes the true ones.
+def svf_terms_at(j, robot, a, b, target, n_c, P):
+    """Eqs (2), (3), (4), (9) for robot j at pose ``robot`` = (x_j, y_j, θ_j) (L, L, rad),
+    given where it perceives the target, ``target`` = (x_h, y_h) (L), and its two nearest
+    objects ``a`` and ``b``, each (id, kind k', x, y, distance): ids -1 for none (the ids only
+    break the tie of coincident objects), positions and distances in L. n_c: the period
+    counter of eq (2) (≥ 0); P: the parameter row (Table 1). Faults (sensor noise) pass
+    perceived positions here; :func:`svf_terms` passes the true ones.
 
     Returns (ŷ'x, ŷ'y, ‖p_j1‖, f_t, f_ab, σ_a, σ_b, unit(p_aj)x, unit(p_aj)y, ‖p_ab‖) with
     σ = cos(γ_{f x'}) = unit(p_·j)·x̂' (eq 9's deflection cosine). A robot on the target takes
     its own heading as ŷ'; missing neighbours contribute nothing (σ = 0, ‖p_ab‖ = inf).
     """
+    xj, yj, thj = robot
+    ia, ka, ax, ay, da = a
+    ib, kb, bx, by, db = b
+    tx, ty = target
     zmin = P[P_DISTANCE_CLAMP]
     ztol = P[P_PHI_ZERO_TOLERANCE]
     px, py = tx - xj, ty - yj
