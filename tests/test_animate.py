@@ -71,6 +71,59 @@ def test_gif_frame_count(run, tmp_path):
         assert im.info["duration"] == 100
 
 
+def test_gif_is_written_while_the_frames_are_drawn(run, tmp_path):
+    """Issue 25: memory does not grow with the frames. Each frame goes to the file before
+    the next is drawn (the partial file grows at every frame), and the Pillow images alive
+    stay as many at the last frame as at the third."""
+    import gc
+
+    from PIL import Image
+
+    out = tmp_path / "a.gif"
+    sizes, alive = [], []
+
+    def progress(k, total):
+        sizes.append(sum(p.stat().st_size for p in tmp_path.iterdir()))
+        alive.append(sum(isinstance(o, Image.Image) for o in gc.get_objects()))
+
+    n = animate(run, out, substeps=4, dpi=30, progress=progress)
+    assert n == len(sizes) == PERIODS * 4 + 1
+    half = n // 2          # (the file is buffered: it grows every few frames)
+    assert all(a <= b for a, b in zip(sizes, sizes[1:]))
+    assert 0 < sizes[half] < sizes[-1]
+    assert alive[-1] == alive[2] <= 4
+    assert [p.name for p in tmp_path.iterdir()] == ["a.gif"]     # the partial file renamed
+
+
+def test_gif_frames_are_the_drawn_frames(run, tmp_path):
+    """Frame k of the GIF (the rectangle that changed, over the frames before it) shows
+    frame k as drawn and quantized alone (128 colours), but for a few pixels left from an
+    earlier frame's quantization of the same colour."""
+    from PIL import Image, ImageSequence
+
+    out = tmp_path / "a.gif"
+    animate(run, out, substeps=2, dpi=40)
+    drawn = list(render_frames(run, substeps=2, dpi=40))
+    with Image.open(out) as im:
+        shown = [np.asarray(f.convert("RGB"), dtype=int) for f in ImageSequence.Iterator(im)]
+    assert len(shown) == len(drawn) == PERIODS * 2 + 1
+    for a, b in zip(drawn, shown):
+        alone = Image.fromarray(a).quantize(colors=128, method=Image.Quantize.FASTOCTREE)
+        alone = np.asarray(alone.convert("RGB"), dtype=int)
+        assert np.mean(np.any(b != alone, axis=2)) < 0.05
+        assert np.abs(b - alone).max() < 64
+
+
+def test_failed_animation_leaves_no_file(run, tmp_path):
+    def stop(k, total):
+        if k == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        animate(run, tmp_path / "a.gif", substeps=2, dpi=30, progress=stop)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_mp4_frame_count(run, tmp_path):
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg",
                                          reason="MP4 needs imageio-ffmpeg (extra 'anim')")

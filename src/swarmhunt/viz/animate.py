@@ -13,11 +13,15 @@ poses.
 
 GIF needs only Pillow (a matplotlib dependency). MP4 uses the ffmpeg binary that the PyPI
 package ``imageio-ffmpeg`` ships (``pip install 'swarmhunt[anim]'``). matplotlib is imported
-inside the functions and drawn on the Agg canvas, never pyplot.
+inside the functions and drawn on the Agg canvas, never pyplot. Both formats are written while
+the frames are drawn, one frame at a time (memory does not grow with the number of frames),
+into ``NAME.part.SUFFIX``, renamed onto the file asked for at the end (removed if drawing
+fails): an animation file is complete or absent.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -216,7 +220,7 @@ def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERI
     m = states["robots"].shape[1]
     # The trail: the last trail_periods periods, or recorded rows with thinned records.
     back = max(int(trail_periods), 0) * (int(substeps) if run.record_every == 1 else 1)
-    labels = frame_labels(run, states)
+    last = int(states["period"][-1])
     for f in range(len(states["t"])):
         k, t, row = int(states["period"][f]), float(states["t"][f]), int(states["row"][f])
         f0 = max(0, f - back)
@@ -224,7 +228,7 @@ def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERI
                     trails=[states["robots"][f0:f + 1, j, :2] for j in range(m)],
                     prey_trail=states["prey"][f0:f + 1],
                     mode=mode_at(mode, row))
-        counter.set_text(labels[f])
+        counter.set_text(counter_text(run, k, t, row, last))
         fig.canvas.restore_region(background)
         for a in moving:
             ax.draw_artist(a)
@@ -261,18 +265,79 @@ def animate(run, path: str | Path, fmt: Optional[str] = None, fps: int = FPS,
 
 
 def _write_gif(frames, path: Path, fps: int, total: int, progress) -> None:
-    from PIL import Image
+    """Write the frames to a GIF as they come: each is quantized (128 colours), encoded by
+    Pillow's GIF encoder and written before the next one is drawn, so memory does not grow
+    with the number of frames. The first frame is whole, with the global palette; each later
+    one is the rectangle where it differs from the frame before, with its own palette
+    (disposal 1 keeps the rest on screen); a frame identical to the one before lengthens
+    that one instead. The last frame is held ``GIF_HOLD_MS``."""
+    from PIL import GifImagePlugin, Image
 
-    images = []
-    for i, rgb in enumerate(frames, 1):
-        images.append(Image.fromarray(rgb).quantize(colors=128,
-                                                    method=Image.Quantize.FASTOCTREE))
-        if progress:
-            progress(i, total)
-    durations = [max(20, round(1000 / fps))] * len(images)
-    durations[-1] = max(durations[-1], GIF_HOLD_MS)
-    images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
-                   duration=durations, loop=0, disposal=1)
+    step = max(20, round(1000 / fps))
+    prev = None        # the previous frame's RGB, to find what changed
+    pending = None     # [image, offset, duration, own palette]: written when the next comes
+    with _partial(path) as tmp, open(tmp, "wb") as fp:
+        for i, rgb in enumerate(frames, 1):
+            im = Image.fromarray(rgb).quantize(colors=128, method=Image.Quantize.FASTOCTREE)
+            if prev is None:
+                header, _ = GifImagePlugin.getheader(im, info={"loop": 0, "duration": step})
+                fp.write(b"".join(header))
+                pending = [im, (0, 0), step, False]
+            else:
+                box = _changed_box(prev, rgb)
+                if box is None:
+                    pending[2] += step
+                else:
+                    _write_gif_frame(fp, *pending)
+                    pending = [im.crop(box), box[:2], step, True]
+            prev = rgb
+            if progress:
+                progress(i, total)
+        if pending is not None:
+            pending[2] = max(pending[2], GIF_HOLD_MS)
+            _write_gif_frame(fp, *pending)
+        fp.write(b";")   # the GIF trailer
+
+
+def _write_gif_frame(fp, im, offset, duration: int, own_palette: bool) -> None:
+    """One GIF frame (graphic control extension, image descriptor, LZW data), through
+    Pillow's ``GifImagePlugin.getdata``."""
+    from PIL import GifImagePlugin
+
+    for chunk in GifImagePlugin.getdata(im, offset, duration=duration, disposal=1,
+                                        include_color_table=own_palette):
+        fp.write(chunk)
+
+
+def _changed_box(a: np.ndarray, b: np.ndarray):
+    """(left, upper, right, lower) of the pixels where the (H, W, 3) images a and b differ,
+    None where they are equal."""
+    h, w = a.shape[:2]
+    diff = (a != b).reshape(h, -1)
+    rows = np.flatnonzero(diff.any(axis=1))
+    if rows.size == 0:
+        return None
+    cols = np.flatnonzero(diff[rows[0]:rows[-1] + 1].any(axis=0).reshape(w, -1).any(axis=1))
+    return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
+
+
+class _partial:
+    """``with _partial(path) as tmp:`` write ``tmp`` (``NAME.part.SUFFIX`` beside ``path``),
+    renamed onto ``path`` when the block succeeds and removed when it fails: an animation
+    file is complete or absent."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.tmp = self.path.with_name(f"{self.path.stem}.part{self.path.suffix}")
+
+    def __enter__(self) -> Path:
+        return self.tmp
+
+    def __exit__(self, kind, *_) -> None:
+        if kind is None:
+            os.replace(self.tmp, self.path)
+        else:
+            self.tmp.unlink(missing_ok=True)
 
 
 def ffmpeg_exe() -> str:
@@ -290,18 +355,19 @@ def _write_mp4(frames, path: Path, fps: int, total: int, progress) -> None:
     import imageio_ffmpeg
 
     writer = None
-    try:
-        for i, rgb in enumerate(frames, 1):
-            if writer is None:
-                h, w = rgb.shape[:2]
-                writer = imageio_ffmpeg.write_frames(
-                    str(path), (w, h), fps=fps, codec="libx264", pix_fmt_in="rgb24",
-                    pix_fmt_out="yuv420p", macro_block_size=16, quality=7,
-                    ffmpeg_log_level="error")
-                writer.send(None)
-            writer.send(np.ascontiguousarray(rgb).tobytes())
-            if progress:
-                progress(i, total)
-    finally:
-        if writer is not None:
-            writer.close()
+    with _partial(path) as tmp:
+        try:
+            for i, rgb in enumerate(frames, 1):
+                if writer is None:
+                    h, w = rgb.shape[:2]
+                    writer = imageio_ffmpeg.write_frames(
+                        str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_in="rgb24",
+                        pix_fmt_out="yuv420p", macro_block_size=16, quality=7,
+                        ffmpeg_log_level="error")
+                    writer.send(None)
+                writer.send(np.ascontiguousarray(rgb).tobytes())
+                if progress:
+                    progress(i, total)
+        finally:
+            if writer is not None:
+                writer.close()
