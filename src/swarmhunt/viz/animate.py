@@ -22,6 +22,7 @@ fails): an animation file is complete or absent.
 from __future__ import annotations
 
 import os
+from collections import deque
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -76,42 +77,61 @@ def frame_states(run, substeps: int = SUBSTEPS) -> dict:
     Returns dict(row (F,) record row, period (F,) int true period k, t (F,) time into the
     period (T), robots (F, m, 3) exact poses, prey (F, 2) exact positions),
     F = :func:`count_frames`. With thinned records (``record_every`` = N > 1) frame i is
-    record row i: period i·N, t = 0, the recorded poses.
+    record row i: period i·N, t = 0, the recorded poses. (:func:`iter_frame_states` gives
+    the same one frame at a time; the animation draws from it.)
     """
+    frames = list(iter_frame_states(run, substeps))
+    row, period, t, robots, prey = zip(*frames)
+    return dict(row=np.array(row, dtype=np.int64), period=np.array(period, dtype=np.int64),
+                t=np.array(t, dtype=float), robots=np.array(robots, dtype=float),
+                prey=np.array(prey, dtype=float))
+
+
+def iter_frame_states(run, substeps: int = SUBSTEPS):
+    """Yield (row, period, t, robots (m, 3), prey (2,)) of every frame in order: the frames
+    of :func:`frame_states`, one at a time (memory does not grow with the frames)."""
     substeps = int(substeps)
     if substeps < 1:
         raise ValueError(f"substeps = {substeps}: must be >= 1")
+    pose, prey = run.arrays["robot_pose"], run.arrays["prey_pose"]
     every = run.record_every
     if every > 1:
-        rows = np.arange(run.arrays["robot_pose"].shape[0])
-        return dict(row=rows, period=rows * every, t=np.zeros(len(rows)),
-                    robots=np.array(run.arrays["robot_pose"], dtype=float),
-                    prey=np.array(run.arrays["prey_pose"][:, :2], dtype=float))
+        for i in range(pose.shape[0]):
+            yield i, i * every, 0.0, np.asarray(pose[i], dtype=float), \
+                np.asarray(prey[i, :2], dtype=float)
+        return
     gamma = run.scenario.control_period
     n = run.arrays["plan"].shape[0]
-    F = count_frames(run, substeps)
-    m = run.arrays["robot_pose"].shape[1]
-    period = np.empty(F, dtype=np.int64)
-    t = np.empty(F)
-    robots = np.empty((F, m, 3))
-    prey = np.empty((F, 2))
-    f = 0
     for k in range(n):
         for i in range(substeps):
             ti = gamma * i / substeps
-            period[f], t[f] = k, ti
-            robots[f] = run.poses_at(k, ti) if i else run.arrays["robot_pose"][k]
-            prey[f] = prey_at(run, k, ti) if i else run.arrays["prey_pose"][k, :2]
-            f += 1
-    period[f], t[f] = n, 0.0
-    robots[f] = run.arrays["robot_pose"][n]
-    prey[f] = run.arrays["prey_pose"][n, :2]
-    return dict(row=period.copy(), period=period, t=t, robots=robots, prey=prey)
+            if i:
+                yield k, k, ti, run.poses_at(k, ti), prey_at(run, k, ti)
+            else:
+                yield k, k, ti, np.asarray(pose[k], dtype=float), \
+                    np.asarray(prey[k, :2], dtype=float)
+    yield n, n, 0.0, np.asarray(pose[n], dtype=float), np.asarray(prey[n, :2], dtype=float)
+
+
+def _view_extent(run, substeps: int) -> dict:
+    """What :func:`animation_figure` reads of :func:`frame_states`, from one pass over the
+    frames without keeping them: the extreme corners of the robots' and the prey's finite
+    positions (``robots`` (2, 1, 2), ``prey`` (2, 2)) and the last frame's ``period``."""
+    lo, hi, last = np.full(2, np.inf), np.full(2, -np.inf), 0
+    for _, k, _, robots, prey in iter_frame_states(run, substeps):
+        pts = np.vstack([robots[:, :2], prey[None, :2]])
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if len(pts):
+            lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+        last = k
+    corners = np.array([lo, hi])
+    return dict(robots=corners[:, None, :], prey=corners, period=np.array([last]))
 
 
 def animation_figure(run, states: dict, dpi: int):
     """The animation's figure (fixed layout, so every frame has the same pixels), the arena
-    view and the period counter."""
+    view and the period counter. ``states``: :func:`frame_states` (only the extent of its
+    robots and prey and its last period are read)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -206,8 +226,8 @@ def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERI
     """
     from .plotting import mode_at
 
-    states = frame_states(run, substeps)
-    fig, view, counter = animation_figure(run, states, dpi)
+    extent = _view_extent(run, substeps)
+    fig, view, counter = animation_figure(run, extent, dpi)
     moving = sorted([view.trails, view.prey_trail, view.hunt, view.domain, view.robots,
                      view.prey, *view.labels, *view.obstacles, counter],
                     key=lambda a: a.get_zorder())
@@ -217,17 +237,15 @@ def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERI
     background = fig.canvas.copy_from_bbox(fig.bbox)
     ax = view.ax
     mode = np.asarray(run.arrays["control_mode"])
-    m = states["robots"].shape[1]
     # The trail: the last trail_periods periods, or recorded rows with thinned records.
     back = max(int(trail_periods), 0) * (int(substeps) if run.record_every == 1 else 1)
-    last = int(states["period"][-1])
-    for f in range(len(states["t"])):
-        k, t, row = int(states["period"][f]), float(states["t"][f]), int(states["row"][f])
-        f0 = max(0, f - back)
-        view.update(k, t, states["robots"][f], states["prey"][f],
-                    trails=[states["robots"][f0:f + 1, j, :2] for j in range(m)],
-                    prey_trail=states["prey"][f0:f + 1],
-                    mode=mode_at(mode, row))
+    recent = deque(maxlen=back + 1)       # (robot positions (m, 2), prey (2,)) of the trail
+    last = int(extent["period"][-1])
+    for row, k, t, robots, prey in iter_frame_states(run, substeps):
+        recent.append((robots[:, :2], prey))
+        trail = np.array([r for r, _ in recent])
+        view.update(k, t, robots, prey, trails=list(trail.transpose(1, 0, 2)),
+                    prey_trail=np.array([p for _, p in recent]), mode=mode_at(mode, row))
         counter.set_text(counter_text(run, k, t, row, last))
         fig.canvas.restore_region(background)
         for a in moving:
