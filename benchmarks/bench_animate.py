@@ -17,7 +17,7 @@ only); before the figures a warm-up child per tree fills its Numba cache (not co
 each measured child starts as a user's second ``animate`` does. The machine is shared and
 noisy: compare only figures from one run of this script.
 
-    python benchmarks/bench_animate.py                    # about 5 minutes here
+    python benchmarks/bench_animate.py                    # 6-8 minutes a tree here
     python benchmarks/bench_animate.py --quick            # paper-sim1 GIF and MP4 only
     git archive 1076426 src | tar -x -C /tmp/old          # the code before streaming
     python benchmarks/bench_animate.py --trees /tmp/old/src src
