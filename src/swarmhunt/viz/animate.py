@@ -13,11 +13,16 @@ poses.
 
 GIF needs only Pillow (a matplotlib dependency). MP4 uses the ffmpeg binary that the PyPI
 package ``imageio-ffmpeg`` ships (``pip install 'swarmhunt[anim]'``). matplotlib is imported
-inside the functions and drawn on the Agg canvas, never pyplot.
+inside the functions and drawn on the Agg canvas, never pyplot. Both formats are written while
+the frames are drawn, one frame at a time (memory does not grow with the number of frames),
+into ``NAME.part.SUFFIX``, renamed onto the file asked for at the end (removed if drawing
+fails): an animation file is complete or absent.
 """
 
 from __future__ import annotations
 
+import os
+from collections import deque
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -72,42 +77,61 @@ def frame_states(run, substeps: int = SUBSTEPS) -> dict:
     Returns dict(row (F,) record row, period (F,) int true period k, t (F,) time into the
     period (T), robots (F, m, 3) exact poses, prey (F, 2) exact positions),
     F = :func:`count_frames`. With thinned records (``record_every`` = N > 1) frame i is
-    record row i: period i·N, t = 0, the recorded poses.
+    record row i: period i·N, t = 0, the recorded poses. (:func:`iter_frame_states` gives
+    the same one frame at a time; the animation draws from it.)
     """
+    frames = list(iter_frame_states(run, substeps))
+    row, period, t, robots, prey = zip(*frames)
+    return dict(row=np.array(row, dtype=np.int64), period=np.array(period, dtype=np.int64),
+                t=np.array(t, dtype=float), robots=np.array(robots, dtype=float),
+                prey=np.array(prey, dtype=float))
+
+
+def iter_frame_states(run, substeps: int = SUBSTEPS):
+    """Yield (row, period, t, robots (m, 3), prey (2,)) of every frame in order: the frames
+    of :func:`frame_states`, one at a time (memory does not grow with the frames)."""
     substeps = int(substeps)
     if substeps < 1:
         raise ValueError(f"substeps = {substeps}: must be >= 1")
+    pose, prey = run.arrays["robot_pose"], run.arrays["prey_pose"]
     every = run.record_every
     if every > 1:
-        rows = np.arange(run.arrays["robot_pose"].shape[0])
-        return dict(row=rows, period=rows * every, t=np.zeros(len(rows)),
-                    robots=np.array(run.arrays["robot_pose"], dtype=float),
-                    prey=np.array(run.arrays["prey_pose"][:, :2], dtype=float))
+        for i in range(pose.shape[0]):
+            yield i, i * every, 0.0, np.asarray(pose[i], dtype=float), \
+                np.asarray(prey[i, :2], dtype=float)
+        return
     gamma = run.scenario.control_period
     n = run.arrays["plan"].shape[0]
-    F = count_frames(run, substeps)
-    m = run.arrays["robot_pose"].shape[1]
-    period = np.empty(F, dtype=np.int64)
-    t = np.empty(F)
-    robots = np.empty((F, m, 3))
-    prey = np.empty((F, 2))
-    f = 0
     for k in range(n):
         for i in range(substeps):
             ti = gamma * i / substeps
-            period[f], t[f] = k, ti
-            robots[f] = run.poses_at(k, ti) if i else run.arrays["robot_pose"][k]
-            prey[f] = prey_at(run, k, ti) if i else run.arrays["prey_pose"][k, :2]
-            f += 1
-    period[f], t[f] = n, 0.0
-    robots[f] = run.arrays["robot_pose"][n]
-    prey[f] = run.arrays["prey_pose"][n, :2]
-    return dict(row=period.copy(), period=period, t=t, robots=robots, prey=prey)
+            if i:
+                yield k, k, ti, run.poses_at(k, ti), prey_at(run, k, ti)
+            else:
+                yield k, k, ti, np.asarray(pose[k], dtype=float), \
+                    np.asarray(prey[k, :2], dtype=float)
+    yield n, n, 0.0, np.asarray(pose[n], dtype=float), np.asarray(prey[n, :2], dtype=float)
+
+
+def _view_extent(run, substeps: int) -> dict:
+    """What :func:`animation_figure` reads of :func:`frame_states`, from one pass over the
+    frames without keeping them: the extreme corners of the robots' and the prey's finite
+    positions (``robots`` (2, 1, 2), ``prey`` (2, 2)) and the last frame's ``period``."""
+    lo, hi, last = np.full(2, np.inf), np.full(2, -np.inf), 0
+    for _, k, _, robots, prey in iter_frame_states(run, substeps):
+        pts = np.vstack([robots[:, :2], prey[None, :2]])
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if len(pts):
+            lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+        last = k
+    corners = np.array([lo, hi])
+    return dict(robots=corners[:, None, :], prey=corners, period=np.array([last]))
 
 
 def animation_figure(run, states: dict, dpi: int):
     """The animation's figure (fixed layout, so every frame has the same pixels), the arena
-    view and the period counter."""
+    view and the period counter. ``states``: :func:`frame_states` (only the extent of its
+    robots and prey and its last period are read)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -202,8 +226,8 @@ def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERI
     """
     from .plotting import mode_at
 
-    states = frame_states(run, substeps)
-    fig, view, counter = animation_figure(run, states, dpi)
+    extent = _view_extent(run, substeps)
+    fig, view, counter = animation_figure(run, extent, dpi)
     moving = sorted([view.trails, view.prey_trail, view.hunt, view.domain, view.robots,
                      view.prey, *view.labels, *view.obstacles, counter],
                     key=lambda a: a.get_zorder())
@@ -213,18 +237,16 @@ def render_frames(run, substeps: int = SUBSTEPS, trail_periods: int = TRAIL_PERI
     background = fig.canvas.copy_from_bbox(fig.bbox)
     ax = view.ax
     mode = np.asarray(run.arrays["control_mode"])
-    m = states["robots"].shape[1]
     # The trail: the last trail_periods periods, or recorded rows with thinned records.
     back = max(int(trail_periods), 0) * (int(substeps) if run.record_every == 1 else 1)
-    labels = frame_labels(run, states)
-    for f in range(len(states["t"])):
-        k, t, row = int(states["period"][f]), float(states["t"][f]), int(states["row"][f])
-        f0 = max(0, f - back)
-        view.update(k, t, states["robots"][f], states["prey"][f],
-                    trails=[states["robots"][f0:f + 1, j, :2] for j in range(m)],
-                    prey_trail=states["prey"][f0:f + 1],
-                    mode=mode_at(mode, row))
-        counter.set_text(labels[f])
+    recent = deque(maxlen=back + 1)       # (robot positions (m, 2), prey (2,)) of the trail
+    last = int(extent["period"][-1])
+    for row, k, t, robots, prey in iter_frame_states(run, substeps):
+        recent.append((robots[:, :2], prey))
+        trail = np.array([r for r, _ in recent])
+        view.update(k, t, robots, prey, trails=list(trail.transpose(1, 0, 2)),
+                    prey_trail=np.array([p for _, p in recent]), mode=mode_at(mode, row))
+        counter.set_text(counter_text(run, k, t, row, last))
         fig.canvas.restore_region(background)
         for a in moving:
             ax.draw_artist(a)
@@ -261,18 +283,79 @@ def animate(run, path: str | Path, fmt: Optional[str] = None, fps: int = FPS,
 
 
 def _write_gif(frames, path: Path, fps: int, total: int, progress) -> None:
-    from PIL import Image
+    """Write the frames to a GIF as they come: each is quantized (128 colours), encoded by
+    Pillow's GIF encoder and written before the next one is drawn, so memory does not grow
+    with the number of frames. The first frame is whole, with the global palette; each later
+    one is the rectangle where it differs from the frame before, with its own palette
+    (disposal 1 keeps the rest on screen); a frame identical to the one before lengthens
+    that one instead. The last frame is held ``GIF_HOLD_MS``."""
+    from PIL import GifImagePlugin, Image
 
-    images = []
-    for i, rgb in enumerate(frames, 1):
-        images.append(Image.fromarray(rgb).quantize(colors=128,
-                                                    method=Image.Quantize.FASTOCTREE))
-        if progress:
-            progress(i, total)
-    durations = [max(20, round(1000 / fps))] * len(images)
-    durations[-1] = max(durations[-1], GIF_HOLD_MS)
-    images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
-                   duration=durations, loop=0, disposal=1)
+    step = max(20, round(1000 / fps))
+    prev = None        # the previous frame's RGB, to find what changed
+    pending = None     # [image, offset, duration, own palette]: written when the next comes
+    with _partial(path) as tmp, open(tmp, "wb") as fp:
+        for i, rgb in enumerate(frames, 1):
+            im = Image.fromarray(rgb).quantize(colors=128, method=Image.Quantize.FASTOCTREE)
+            if prev is None:
+                header, _ = GifImagePlugin.getheader(im, info={"loop": 0, "duration": step})
+                fp.write(b"".join(header))
+                pending = [im, (0, 0), step, False]
+            else:
+                box = _changed_box(prev, rgb)
+                if box is None:
+                    pending[2] += step
+                else:
+                    _write_gif_frame(fp, *pending)
+                    pending = [im.crop(box), box[:2], step, True]
+            prev = rgb
+            if progress:
+                progress(i, total)
+        if pending is not None:
+            pending[2] = max(pending[2], GIF_HOLD_MS)
+            _write_gif_frame(fp, *pending)
+        fp.write(b";")   # the GIF trailer
+
+
+def _write_gif_frame(fp, im, offset, duration: int, own_palette: bool) -> None:
+    """One GIF frame (graphic control extension, image descriptor, LZW data), through
+    Pillow's ``GifImagePlugin.getdata``."""
+    from PIL import GifImagePlugin
+
+    for chunk in GifImagePlugin.getdata(im, offset, duration=duration, disposal=1,
+                                        include_color_table=own_palette):
+        fp.write(chunk)
+
+
+def _changed_box(a: np.ndarray, b: np.ndarray):
+    """(left, upper, right, lower) of the pixels where the (H, W, 3) images a and b differ,
+    None where they are equal."""
+    h, w = a.shape[:2]
+    diff = (a != b).reshape(h, -1)
+    rows = np.flatnonzero(diff.any(axis=1))
+    if rows.size == 0:
+        return None
+    cols = np.flatnonzero(diff[rows[0]:rows[-1] + 1].any(axis=0).reshape(w, -1).any(axis=1))
+    return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
+
+
+class _partial:
+    """``with _partial(path) as tmp:`` write ``tmp`` (``NAME.part.SUFFIX`` beside ``path``),
+    renamed onto ``path`` when the block succeeds and removed when it fails: an animation
+    file is complete or absent."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.tmp = self.path.with_name(f"{self.path.stem}.part{self.path.suffix}")
+
+    def __enter__(self) -> Path:
+        return self.tmp
+
+    def __exit__(self, kind, *_) -> None:
+        if kind is None:
+            os.replace(self.tmp, self.path)
+        else:
+            self.tmp.unlink(missing_ok=True)
 
 
 def ffmpeg_exe() -> str:
@@ -290,18 +373,19 @@ def _write_mp4(frames, path: Path, fps: int, total: int, progress) -> None:
     import imageio_ffmpeg
 
     writer = None
-    try:
-        for i, rgb in enumerate(frames, 1):
-            if writer is None:
-                h, w = rgb.shape[:2]
-                writer = imageio_ffmpeg.write_frames(
-                    str(path), (w, h), fps=fps, codec="libx264", pix_fmt_in="rgb24",
-                    pix_fmt_out="yuv420p", macro_block_size=16, quality=7,
-                    ffmpeg_log_level="error")
-                writer.send(None)
-            writer.send(np.ascontiguousarray(rgb).tobytes())
-            if progress:
-                progress(i, total)
-    finally:
-        if writer is not None:
-            writer.close()
+    with _partial(path) as tmp:
+        try:
+            for i, rgb in enumerate(frames, 1):
+                if writer is None:
+                    h, w = rgb.shape[:2]
+                    writer = imageio_ffmpeg.write_frames(
+                        str(tmp), (w, h), fps=fps, codec="libx264", pix_fmt_in="rgb24",
+                        pix_fmt_out="yuv420p", macro_block_size=16, quality=7,
+                        ffmpeg_log_level="error")
+                    writer.send(None)
+                writer.send(np.ascontiguousarray(rgb).tobytes())
+                if progress:
+                    progress(i, total)
+        finally:
+            if writer is not None:
+                writer.close()
