@@ -317,3 +317,37 @@ def test_prey_speed_factor_that_leaves_the_speed_range_is_refused_on_loading():
         sc.with_changes(faults=[{"kind": "prey_speed_factor", "factor": 1e-6}])
     ok = sc.with_changes(faults=[{"kind": "prey_speed_factor", "factor": 2.0}])
     assert simulate(ok, periods=3).metrics["periods"] == 3
+
+
+def test_unfilled_records_are_written_whole(monkeypatch):
+    """new_records leaves WRITTEN_RECORDS unfilled (issue 25): every entry a run keeps must be
+    written by the kernel. The same runs with those arrays pre-filled with their old
+    "nothing" value and with a poison value must give the same arrays: an entry left
+    unwritten would show the poison. Covers a capture stop, record_every, faults, a stop
+    between chunks and a batch whose worlds end at different periods."""
+    import swarmhunt
+    from swarmhunt.engine import state
+
+    def runs():
+        calls = iter([False, False, True])
+        yield simulate("paper-sim1", seed=3).arrays
+        yield simulate("paper-sim2", periods=200, stop_on_capture=False, record_every=3).arrays
+        yield simulate("paper-sim1", periods=120, faults=[
+            {"kind": "sensor_noise", "sigma_target": 0.05, "sigma_neighbour": 0.02},
+            {"kind": "robot_loss", "fraction": 0.25, "period": 40, "mode": "vanish"}]).arrays
+        yield simulate("paper-sim1", periods=5000, stop=lambda: next(calls, True)).arrays
+        batch = swarmhunt.simulate_batch("paper-sim1", seeds=[0, 1, 2, 5], periods=400,
+                                         record=True, parallel=False)
+        yield from batch.arrays
+
+    got = {}
+    for fill in ("nothing", "poison"):
+        def filled(shape, nothing, dtype=np.float64, fill=fill):
+            return np.full(shape, nothing if fill == "nothing" else 77, dtype=dtype)
+        monkeypatch.setattr(state, "_unfilled", filled)
+        got[fill] = list(runs())
+    for a, b in zip(got["nothing"], got["poison"]):
+        for name in state.WRITTEN_RECORDS:
+            if name in a:
+                assert np.array_equal(a[name], b[name], equal_nan=True), name
+    assert any(len(a["plan"]) < 400 for a in got["poison"][-4:])   # worlds ended apart

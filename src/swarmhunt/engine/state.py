@@ -83,30 +83,44 @@ C_PERIOD, C_TIME, C_ROBOT, C_OTHER_KIND, C_OTHER, C_CLEARANCE = range(6)
 CONTACT_ROBOT, CONTACT_OBSTACLE = 1, 2
 
 
+def _unfilled(shape, fill, dtype=np.float64):
+    """A records array the kernel writes in full for every row it keeps (see
+    :data:`WRITTEN_RECORDS`): left unfilled (``fill`` is what an unwritten entry would have
+    held; tests/test_hardening.py fills it with a poison value to check the claim)."""
+    return np.empty(shape, dtype=dtype)
+
+
 def new_records(m: int, periods: int, worlds: int = 1, faults: bool = False) -> Records:
     """Per-period recording arrays of ``worlds`` worlds of m robots for ``periods`` periods.
 
     State quantities have periods + 1 rows (states 0..T); per-period decisions have T rows.
     ``fault_applied`` (T, m, 7) is the noise actually applied (world.faults.FAULT_RECORD), of
-    width 0 without faults.
+    width 0 without faults. The arrays of :data:`WRITTEN_RECORDS` are not filled (every row
+    the run keeps is written whole); the others start at their "nothing" value (inf: no
+    obstacle, NaN: no fault applied).
     """
     s, t, w = periods + 1, periods, worlds
     return Records(
-        robot_pose=np.full((w, s, m, 3), np.nan),
-        prey_pose=np.full((w, s, 4), np.nan),           # x, y, heading, speed
-        radial_error=np.full((w, s, m), np.nan),        # ‖p_j1‖ - c_r (Figure 6)
-        f_ab=np.full((w, s, m), np.nan),                # eq (9) (Figure 7)
-        sigma=np.full((w, s, m, 2), np.nan),            # cos of the deflection angles, eq (9)
-        neighbours=np.full((w, s, m, 2), -1, dtype=np.int64),
-        neighbour_dist=np.full((w, s, m, 2), np.inf),
-        control_mode=np.full((w, t, m), -1, dtype=np.int8),
-        plan=np.full((w, t, m, 4), np.nan),             # turn, t_turn, v_f, t_stop (12-16)
-        prey_mode=np.full((w, t), -1, dtype=np.int8),
-        min_robot_distance=np.full((w, t), np.inf),     # exact, over each period
+        robot_pose=_unfilled((w, s, m, 3), np.nan),
+        prey_pose=_unfilled((w, s, 4), np.nan),         # x, y, heading, speed
+        radial_error=_unfilled((w, s, m), np.nan),      # ‖p_j1‖ - c_r (Figure 6)
+        f_ab=_unfilled((w, s, m), np.nan),              # eq (9) (Figure 7)
+        sigma=_unfilled((w, s, m, 2), np.nan),          # cos of the deflection angles, eq (9)
+        neighbours=_unfilled((w, s, m, 2), -1, np.int64),
+        neighbour_dist=_unfilled((w, s, m, 2), np.inf),
+        control_mode=_unfilled((w, t, m), -1, np.int8),
+        plan=_unfilled((w, t, m, 4), np.nan),           # turn, t_turn, v_f, t_stop (12-16)
+        prey_mode=_unfilled((w, t), -1, np.int8),
+        min_robot_distance=_unfilled((w, t), np.inf),   # exact, over each period
         obstacle_clearance=np.full((w, t, m), np.inf),  # each robot's minimum over the period
         prey_clearance=np.full((w, t), np.inf),
         fault_applied=np.full((w, t, m if faults else 0, 7), np.nan),
     )
+
+
+#: Records that engine.loop's _record_state / _record_period write whole for every row.
+WRITTEN_RECORDS = ("robot_pose", "prey_pose", "radial_error", "f_ab", "sigma", "neighbours",
+                   "neighbour_dist", "control_mode", "plan", "prey_mode", "min_robot_distance")
 
 
 # Which record arrays hold states (periods + 1 rows) rather than periods.
