@@ -80,6 +80,39 @@ def test_compare_tiny_study(tmp_path):
     assert again["study"].ran == 0 and again["study"].present == 20
 
 
+def test_the_trajectory_runs_are_recorded_once_and_kept_in_the_study(tmp_path, monkeypatch):
+    """Issue 25: the trajectory figure simulated its 63 runs again on every report. They are
+    simulated once, kept in OUT/study/trajectories, and a report drawn again loads them: the
+    same picture, and the kept run is the lone run of seed 0."""
+    from swarmhunt import simulate
+    from swarmhunt.engine import run as engine_run
+    from swarmhunt.studies.compare import TRAJECTORY_RUNS, trajectory_runs
+    from swarmhunt.studies.spec import validate_study_spec
+
+    spec = dict(name="tiny", scenarios=["sec6-m3"], strategies=["svf", "pursuit"], seeds=2,
+                periods=30, stop_on_capture=False, record=True)
+    compare(spec, tmp_path, workers=0)
+    kept = tmp_path / "study" / TRAJECTORY_RUNS
+    assert len([d for d in kept.iterdir() if (d / "run.npz").is_file()]) == 2
+    png = (tmp_path / "trajectories-sec6-m3.png").read_bytes()
+
+    def no_simulation(*a, **k):
+        raise AssertionError("simulated again")
+
+    monkeypatch.setattr(engine_run, "simulate", no_simulation)
+    again = compare(spec, tmp_path, workers=0)          # resumes: no episode, no simulation
+    assert again["study"].ran == 0
+    assert (tmp_path / "trajectories-sec6-m3.png").read_bytes() == png
+    runs = trajectory_runs(validate_study_spec(spec), ["svf", "pursuit"], ["sec6-m3"], kept)
+    monkeypatch.undo()
+    assert [s for s, _ in runs["sec6-m3"]] == ["svf", "pursuit"]
+    lone = simulate("sec6-m3", seed=0, periods=30, strategy="pursuit", stop_on_capture=False)
+    kept_run = runs["sec6-m3"][1][1]
+    for k in ("robot_pose", "prey_pose", "control_mode"):
+        np.testing.assert_array_equal(kept_run.arrays[k], lone.arrays[k])
+    assert kept_run.metrics == lone.metrics
+
+
 # --- the command line: swarmhunt compare -----------------------------------------------------
 
 TINY_TOML = """name = "tiny"
@@ -322,7 +355,11 @@ def test_comparison_figures_are_grids_with_visible_zero_rates(tmp_path):
     """Issue 23: capture_box.png was a 2288 x 462 strip of tiny fonts; success.png showed a
     0% rate as a bare whisker. Now one panel per case in rows of GRID_COLS, and each rate has
     its bar, a dot with the Wilson whiskers and its value written."""
-    from swarmhunt.studies.compare import GRID_COLS, comparison_table, plot_box, plot_success
+    from swarmhunt.studies import compare as cmp
+    from swarmhunt.studies.compare import comparison_table
+    from swarmhunt.viz.studies import GRID_COLS, plot_box, plot_success
+
+    assert cmp.plot_box is plot_box and cmp.plot_success is plot_success   # the old names
 
     df = _rows(4, {c: {"svf": (True, 1.0), "lp-rule": (False, 5.0), "pursuit": (False, 9.0)}
                    for c in ("paper-sim1", "sec6-collinear", "sec6-m3", "sec6-m4", "sec6-m16")})

@@ -16,6 +16,7 @@ from swarmhunt.studies import runner as rn
 from swarmhunt.studies import store
 from swarmhunt.studies.spec import (StudyError, builtin_study_names, episode_id, expand,
                                     load_study_spec, validate_study_spec)
+from swarmhunt.world.scenario import ScenarioError
 
 cli = CliRunner()
 
@@ -478,3 +479,38 @@ def test_study_file_not_utf8_is_one_line_naming_the_file(tmp_path):
     with pytest.raises(StudyError, match="latin1.toml: not UTF-8") as e:
         load_study_spec(f)
     assert "\n" not in str(e.value) and "study files must be UTF-8" in str(e.value)
+
+
+# --- one TOML loader for scenario and study files (world.tomlfile) ---------------------------
+
+@pytest.mark.parametrize("raw, words", [
+    (b"name = 'x'\nseeds = 3 4\n", ["bad.toml: not valid TOML", "(at line 2, column 11)"]),
+    (b"\xff\xfename = 'x'\n", ["bad.toml: the file is UTF-16", "study files must be UTF-8"]),
+    (b"name = 'x'\x00\n", ["bad.toml: contains NUL bytes at offset 10", "not a TOML study"]),
+])
+def test_study_and_scenario_files_share_one_loader(tmp_path, raw, words):
+    """The same bytes fail the same way as a study and as a scenario, each error one line
+    naming the file (and the line of a TOML syntax error), the file's kind in the words."""
+    f = tmp_path / "bad.toml"
+    f.write_bytes(raw)
+    with pytest.raises(StudyError) as st:
+        load_study_spec(f)
+    with pytest.raises(ScenarioError) as sc:
+        load_scenario(f)
+    for w in words:
+        assert w in str(st.value), str(st.value)
+        assert w.replace("study", "scenario") in str(sc.value), str(sc.value)
+    assert "\n" not in str(st.value) and "\n" not in str(sc.value)
+
+
+def test_a_file_over_the_size_limit_is_refused_before_it_is_read(tmp_path, monkeypatch):
+    from swarmhunt.world import tomlfile
+
+    monkeypatch.setattr(tomlfile, "MAX_FILE_BYTES", 64)
+    f = tmp_path / "big.toml"
+    f.write_text("name = 'x'\n" + "# padding\n" * 10)
+    with pytest.raises(StudyError, match=r"big.toml: 111 bytes, more than the 64 a study file "
+                                         r"may have: not a TOML study"):
+        load_study_spec(f)
+    with pytest.raises(ScenarioError, match=r"big.toml: 111 bytes, .* a scenario file"):
+        load_scenario(f)

@@ -418,12 +418,12 @@ def check(
     base_seed = seed if seed is not None else sc.seed
     grid = None
     if sweep:                                   # bad grid options fail before anything runs
-        from ..studies.sweep import GridError, grid_points, parse_values, seed_list
+        from ..studies.sweep import GridError, parse_values, seed_list, sweep_points
 
         try:
             grid = (parse_values(gammas, "--gammas"), parse_values(c1, "--c1"),
                     seed_list(base_seed, seeds, "--seeds"))
-            grid_points(sc, *grid, periods)
+            sweep_points(sc, *grid, periods)
         except (GridError, ScenarioError) as e:
             error(e)
     if scenario_conditions(sc) is None:         # another strategy: SVF's theorems do not apply

@@ -18,7 +18,10 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-BASELINE = "svf"
+from ..viz.studies import (  # noqa: F401  (the figures: this module's API too)
+    BASELINE, DPI, FONT, GRID_COLS, plot_box, plot_success, strategy_order,
+    trajectory_figure_name)
+
 #: Bootstrap resamples for the medians' 95% intervals, and the generator's seed.
 N_BOOT, BOOT_SEED = 2000, 20260
 #: Significance level of the verdicts (after Holm's correction).
@@ -136,17 +139,22 @@ TESTS = (("capture", "captured", "capture_period"),
          ("enclosure", "enclosed", "enclosure_period"))
 
 
-def _order(strategies, baseline: str = BASELINE) -> list:
-    """The strategies in first-seen order, the baseline first."""
-    names = list(dict.fromkeys(strategies))
-    return sorted(names, key=lambda s: s != baseline)
-
-
 def _censored(g, flag: str, period: str) -> np.ndarray:
     lim = g["period_limit"].to_numpy(dtype=float) + 1.0
     val = g[period].to_numpy(dtype=float) if period in g else np.full(len(g), np.nan)
     ok = g[flag].fillna(False).to_numpy(dtype=bool) if flag in g else np.zeros(len(g), bool)
     return np.where(ok & ~np.isnan(val), val, lim)
+
+
+def _nanmean(v: np.ndarray) -> float:
+    """pandas' mean of a float column (NaN skipped, nan when none is left), the same sum."""
+    ok = ~np.isnan(v)
+    return float(np.where(ok, v, 0.0).sum() / ok.sum()) if ok.any() else math.nan
+
+
+def _nanmedian(v: np.ndarray) -> float:
+    v = v[~np.isnan(v)]
+    return float(np.median(v)) if len(v) else math.nan
 
 
 def comparison_table(df, baseline: str = BASELINE, seed: int = BOOT_SEED):
@@ -157,42 +165,51 @@ def comparison_table(df, baseline: str = BASELINE, seed: int = BOOT_SEED):
     its bootstrap 95% interval, and against ``baseline`` in the same scenario the two-sided
     Mann-Whitney p (``p_mwu_*``), Cliff's delta (``delta_*``), Fisher's exact p on the rates
     (``p_fisher_*``) and Holm-adjusted versions over the whole table (``holm_*``); the means
-    of :data:`MEAN_COLUMNS` and the medians of :data:`MEDIAN_COLUMNS`.
+    of :data:`MEAN_COLUMNS` and the medians of :data:`MEDIAN_COLUMNS`. Rows: the cases in
+    first-seen order, in each the baseline first; the columns are read out of ``df`` once,
+    as arrays, and each group is an index array into them.
     """
     import pandas as pd
 
     rng = np.random.default_rng(seed)
+    groups = df.groupby(["scenario", "strategy"], sort=False).indices
+    limit = df["period_limit"].to_numpy(dtype=float)
+    ok = {flag: df[flag].fillna(False).to_numpy(dtype=bool) if flag in df
+          else np.zeros(len(df), bool) for _, flag, _ in TESTS}
+    cens = {name: _censored(df, flag, period) for name, flag, period in TESTS}
+    cols = {c: df[c].astype(float).to_numpy() for c in MEAN_COLUMNS + MEDIAN_COLUMNS
+            if c in df}
     rows = []
-    order = {s: i for i, s in enumerate(_order(df["strategy"], baseline))}
-    cases = {c: i for i, c in enumerate(dict.fromkeys(df["scenario"]))}
-    df = df.assign(_o=df["strategy"].map(order), _c=df["scenario"].map(cases))
-    for (case, strat), g in df.groupby(["_c", "_o"], sort=True):
-        case, strat = g["scenario"].iloc[0], g["strategy"].iloc[0]
-        row = dict(case=case, strategy=strat, n=len(g),
-                   period_limit=int(g["period_limit"].max()))
-        base = df[(df["scenario"] == case) & (df["strategy"] == baseline)]
-        for name, flag, period in TESTS:
-            ok = int(g[flag].fillna(False).astype(bool).sum()) if flag in g else 0
-            lo, hi = wilson(ok, len(g))
-            t = _censored(g, flag, period)
-            mlo, mhi = bootstrap_median_ci(t, rng)
-            row.update({f"{name}_rate": ok / len(g), f"{name}_lo": lo, f"{name}_hi": hi,
-                        f"{name}_median": float(np.median(t)), f"{name}_median_lo": mlo,
-                        f"{name}_median_hi": mhi})
-            if strat != baseline and len(base):
-                bt = _censored(base, flag, period)
-                bok = int(base[flag].fillna(False).astype(bool).sum()) if flag in base else 0
-                row.update({f"p_mwu_{name}": mann_whitney_p(t, bt),
-                            f"delta_{name}": cliffs_delta(t, bt),
-                            f"p_fisher_{name}": fisher_p(ok, len(g), bok, len(base))})
-            else:
-                row.update({f"p_mwu_{name}": math.nan, f"delta_{name}": math.nan,
-                            f"p_fisher_{name}": math.nan})
-        for c in MEAN_COLUMNS:
-            row[c] = float(g[c].astype(float).mean()) if c in g else math.nan
-        for c in MEDIAN_COLUMNS:
-            row[c] = float(g[c].astype(float).median()) if c in g else math.nan
-        rows.append(row)
+    for case in dict.fromkeys(df["scenario"]):
+        base = groups.get((case, baseline))
+        for strat in strategy_order(df["strategy"], baseline):
+            idx = groups.get((case, strat))
+            if idx is None:
+                continue
+            n = len(idx)
+            row = dict(case=case, strategy=strat, n=n, period_limit=int(limit[idx].max()))
+            for name, flag, _ in TESTS:
+                k = int(ok[flag][idx].sum())
+                lo, hi = wilson(k, n)
+                t = cens[name][idx]
+                mlo, mhi = bootstrap_median_ci(t, rng)
+                row.update({f"{name}_rate": k / n, f"{name}_lo": lo, f"{name}_hi": hi,
+                            f"{name}_median": float(np.median(t)), f"{name}_median_lo": mlo,
+                            f"{name}_median_hi": mhi})
+                if strat != baseline and base is not None:
+                    bt = cens[name][base]
+                    row.update({f"p_mwu_{name}": mann_whitney_p(t, bt),
+                                f"delta_{name}": cliffs_delta(t, bt),
+                                f"p_fisher_{name}": fisher_p(k, n, int(ok[flag][base].sum()),
+                                                             len(base))})
+                else:
+                    row.update({f"p_mwu_{name}": math.nan, f"delta_{name}": math.nan,
+                                f"p_fisher_{name}": math.nan})
+            for c in MEAN_COLUMNS:
+                row[c] = _nanmean(cols[c][idx]) if c in cols else math.nan
+            for c in MEDIAN_COLUMNS:
+                row[c] = _nanmedian(cols[c][idx]) if c in cols else math.nan
+            rows.append(row)
     t = pd.DataFrame(rows)
     pcols = [c for c in t.columns if c.startswith(("p_mwu_", "p_fisher_"))]
     flat = t[pcols].to_numpy(dtype=float).ravel()
@@ -366,7 +383,7 @@ def verdicts(t, df, baseline: str = BASELINE, rival: str = "lp-rule") -> list[di
 
 
 # ---------------------------------------------------------------------------------------------
-# figures and the report
+# the report (the figures: swarmhunt.viz.studies)
 
 
 def _fmt(v, digits=2):
@@ -407,195 +424,77 @@ def markdown_table(t) -> str:
     return "\n".join(lines)
 
 
-def _figure(*grid, figsize, **kw):
-    """A Figure (no pyplot: importing or plotting leaves the pyplot state alone), laid out
-    by constrained layout, and its axes grid."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=figsize, layout="constrained")
-    return fig, fig.subplots(*grid, **kw)
+#: The study folder's subfolder keeping the trajectory figures' recorded runs (a run folder
+#: each, ``Run.save``), so that a report drawn again does not simulate them again.
+TRAJECTORY_RUNS = "trajectories"
 
 
-#: Figures of the comparison: panels per row, dpi, font size (pt).
-GRID_COLS, DPI, FONT = 3, 110, 9
+def trajectory_runs(spec, strategies: Sequence[str], cases: Sequence[str], cache: Path,
+                    seed: int = 0, folder: Optional[Path] = None) -> dict:
+    """The recorded runs the trajectory figures draw: seed ``seed`` of each case and strategy,
+    run to the study's period limit with its ``stop_on_capture``. Each is simulated once and
+    kept in the folder ``cache`` (``Run.save``, one folder per run, named by a digest of the
+    resolved scenario (strategy and seed in it), the strategy's code version for a plug-in
+    (:func:`~.spec.strategy_text`), the stop rule and the package version, as an episode id
+    is); a report drawn again (a resumed or grown study, ``compare`` run again) loads it.
+    Returns ``{case: [(strategy, Run), ...]}`` in the given orders."""
+    import hashlib
 
+    from .. import __version__
+    from ..engine.run import resolve_scenario, simulate
+    from ..engine.runfolder import RunFolderError, load_run
+    from .spec import scenario_for, strategy_text
 
-def _panel_grid(n: int, cols: int = GRID_COLS) -> tuple[int, int]:
-    """(rows, cols) of a grid holding n panels, at most ``cols`` wide."""
-    cols = max(1, min(cols, n))
-    return -(-n // cols), cols
-
-
-def _box(ax, x, d, w=0.5):
-    """One Tukey box at x (quartiles, median, whiskers to the furthest value within 1.5 IQR,
-    the rest as points), drawn by hand: Axes.boxplot reads every rcParam, which imports
-    pyplot."""
-    if len(d) == 0:
-        return
-    q1, med, q3 = np.percentile(d, [25, 50, 75])
-    iqr = q3 - q1
-    inside = d[(d >= q1 - 1.5 * iqr) & (d <= q3 + 1.5 * iqr)]
-    lo, hi = inside.min(), inside.max()
-    ax.plot([x - w / 2, x + w / 2, x + w / 2, x - w / 2, x - w / 2], [q1, q1, q3, q3, q1],
-            color="k", lw=0.8)
-    ax.plot([x - w / 2, x + w / 2], [med, med], color="tab:orange", lw=1.2)
-    ax.plot([x, x], [q3, hi], color="k", lw=0.8)
-    ax.plot([x, x], [lo, q1], color="k", lw=0.8)
-    ax.plot([x - w / 4, x + w / 4], [hi, hi], color="k", lw=0.8)
-    ax.plot([x - w / 4, x + w / 4], [lo, lo], color="k", lw=0.8)
-    out = d[(d < lo) | (d > hi)]
-    ax.plot(np.full(len(out), x), out, "o", mfc="none", mec="k", ms=4)
-
-
-def plot_box(df, path: Path, column: str = "capture_period", flag: str = "captured"):
-    """Box plots of ``column`` per strategy (successful episodes only), one panel per case
-    in a grid of :data:`GRID_COLS` columns; each tick says how many episodes succeeded."""
-    cases = list(dict.fromkeys(df["scenario"]))
-    strats = _order(df["strategy"])
-    rows, cols = _panel_grid(len(cases))
-    fig, axes = _figure(rows, cols, figsize=(3.4 * cols, 0.45 + 3.3 * rows), squeeze=False)
-    for i, ax in enumerate(axes.flat):
-        if i >= len(cases):
-            ax.set_visible(False)
-            continue
-        c = cases[i]
-        labels = []
-        for x, s in enumerate(strats, start=1):
-            g = df[(df.scenario == c) & (df.strategy == s)]
-            ok = g[flag].fillna(False).astype(bool)
-            _box(ax, x, g.loc[ok, column].astype(float).to_numpy())
-            labels.append(f"{s} ({int(ok.sum())}/{len(g)})")
-        ax.set_xlim(0.4, len(strats) + 0.6)
-        ax.set_xticks(range(1, len(strats) + 1), labels, rotation=45, ha="right",
-                      rotation_mode="anchor", fontsize=FONT - 1)
-        ax.set_title(c, fontsize=FONT + 1)
-        ax.tick_params(axis="y", labelsize=FONT - 1)
-        ax.grid(True, axis="y", lw=0.3, color="0.88")
-        if i % cols == 0:
-            ax.set_ylabel(column.replace("_", " "), fontsize=FONT)
-    fig.suptitle(f"{column.replace('_', ' ')} of the {flag} episodes (ticks: {flag} / all; "
-                 "box: quartiles, whiskers 1.5 IQR)", fontsize=FONT + 1)
-    fig.savefig(path, dpi=DPI)
-    return fig
-
-
-def plot_success(t, path: Path):
-    """The capture and enclosure rates per case and strategy: one panel per case (a grid of
-    :data:`GRID_COLS` columns), a horizontal bar per strategy and rate with its Wilson 95%
-    interval and its value written beside it, so a rate of 0 still shows (a dot at 0)."""
-    cases = list(dict.fromkeys(t["case"]))
-    strats = list(dict.fromkeys(t["strategy"]))
-    rows, cols = _panel_grid(len(cases))
-    h = 0.5 + 0.42 * len(strats)
-    fig, axes = _figure(rows, cols, figsize=(3.6 * cols, 0.7 + h * rows), squeeze=False)
-    styles = (("capture", "tab:blue"), ("enclosure", "tab:green"))
-    w = 0.38
-    for i, ax in enumerate(axes.flat):
-        if i >= len(cases):
-            ax.set_visible(False)
-            continue
-        r = t[t.case == cases[i]].set_index("strategy").reindex(strats)
-        y0 = np.arange(len(strats))
-        for j, (name, colour) in enumerate(styles):
-            y = y0 + (j - 0.5) * w
-            rate = r[f"{name}_rate"].to_numpy(float)
-            lo, hi = r[f"{name}_lo"].to_numpy(float), r[f"{name}_hi"].to_numpy(float)
-            ax.barh(y, rate, w, color=colour, alpha=0.8, label=f"{name} rate", gid=name)
-            ax.errorbar(rate, y, xerr=np.vstack([rate - lo, hi - rate]).clip(0.0), fmt="o",
-                        ms=2.5, color="black", lw=0.8, capsize=2)
-            for yy, v, top in zip(y, rate, hi):
-                if not np.isnan(v):
-                    ax.text(min(top, 1.0) + 0.03, yy, f"{100 * v:.0f}%", va="center",
-                            fontsize=FONT - 2, gid=f"{name}-value")
-        ax.set_yticks(y0, strats, fontsize=FONT - 1)
-        ax.invert_yaxis()
-        ax.set_xlim(0, 1.3)
-        ax.set_xticks([0, 0.25, 0.5, 0.75, 1.0], ["0", "25", "50", "75", "100%"])
-        ax.tick_params(axis="x", labelsize=FONT - 1)
-        ax.grid(True, axis="x", lw=0.3, color="0.88")
-        ax.set_title(cases[i], fontsize=FONT + 1)
-    handles = axes.flat[0].get_legend_handles_labels()
-    fig.legend(*handles, loc="outside lower center", ncol=2, fontsize=FONT, frameon=False)
-    fig.suptitle("capture and enclosure rates (whiskers: Wilson 95% interval)",
-                 fontsize=FONT + 1)
-    fig.savefig(path, dpi=DPI)
-    return fig
-
-
-def trajectory_figure_name(case: str) -> str:
-    """The file of one case's trajectory figure: trajectories-<case>.png (the case's name
-    with anything but letters, digits, '-' and '_' as '_')."""
-    import re
-
-    return "trajectories-" + re.sub(r"[^A-Za-z0-9_-]", "_", case) + ".png"
+    out = {}
+    for c in cases:
+        sc = scenario_for(c, folder)
+        out[c] = []
+        for s in strategies:
+            full = resolve_scenario(sc, seed, spec.periods, s)
+            key = "\n".join([full.to_toml(), strategy_text(s, {}),
+                             f"stop_on_capture = {spec.stop_on_capture}", __version__])
+            where = Path(cache) / hashlib.sha256(key.encode()).hexdigest()[:16]
+            try:
+                run = load_run(where)
+            except RunFolderError:            # not there yet (or damaged): simulate it once
+                run = simulate(full, stop_on_capture=spec.stop_on_capture)
+                run.save(where)
+            out[c].append((s, run))
+    return out
 
 
 def plot_trajectory_grid(spec, strategies: Sequence[str], cases: Sequence[str], out: Path,
-                         seed: int = 0, folder: Optional[Path] = None) -> list[Path]:
-    """Figure 5-style trajectory plots of seed ``seed``, each run to the study's period limit
-    without stopping at capture: one figure per case (:func:`trajectory_figure_name` in the
-    folder ``out``), one panel per strategy in a grid of :data:`GRID_COLS` columns, with the
-    arena legend once below. Returns the files written."""
-    from ..engine.run import simulate
-    from ..viz.plotting import plot_trajectory
-    from .spec import scenario_for
+                         seed: int = 0, folder: Optional[Path] = None,
+                         cache: Optional[Path] = None) -> list[Path]:
+    """:func:`swarmhunt.viz.studies.plot_trajectory_grid` of :func:`trajectory_runs` (kept
+    in ``cache``, default ``out/study/trajectories``): one trajectories-CASE.png per case in
+    the folder ``out``. Returns the files written."""
+    from ..viz.studies import plot_trajectory_grid as draw
 
-    rows, cols = _panel_grid(len(strategies))
-    files = []
-    for c in cases:
-        sc = scenario_for(c, folder)
-        fig, axes = _figure(rows, cols, figsize=(3.6 * cols, 0.9 + 3.7 * rows),
-                            squeeze=False)
-        handles = []
-        for i, ax in enumerate(axes.flat):
-            if i >= len(strategies):
-                ax.set_visible(False)
-                continue
-            s = strategies[i]
-            run = simulate(sc, seed=seed, periods=spec.periods, strategy=s,
-                           stop_on_capture=spec.stop_on_capture)
-            plot_trajectory(run, ax=ax)
-            leg = ax.get_legend()
-            if leg is not None:
-                if len(leg.legend_handles) > len(handles):     # the fullest legend
-                    handles = list(zip(leg.legend_handles,
-                                       [tx.get_text() for tx in leg.get_texts()]))
-                leg.remove()
-            m = run.metrics
-            ax.set_title(f"{s}: " + (f"captured at {m['capture_period']}" if m["captured"]
-                                     else f"not captured in {m['periods']}"),
-                         fontsize=FONT)
-            ax.tick_params(labelsize=FONT - 1.5)
-            ax.xaxis.label.set_fontsize(FONT - 1)
-            ax.yaxis.label.set_fontsize(FONT - 1)
-        if handles:
-            fig.legend([h for h, _ in handles], [t for _, t in handles],
-                       loc="outside lower center", ncol=4, fontsize=FONT - 1, frameon=False)
-        fig.suptitle(f"{c}, seed {seed}: trajectories per strategy", fontsize=FONT + 1.5)
-        path = Path(out) / trajectory_figure_name(c)
-        fig.savefig(path, dpi=DPI)
-        files.append(path)
-    return files
+    cache = Path(out) / "study" / TRAJECTORY_RUNS if cache is None else cache
+    return draw(trajectory_runs(spec, strategies, cases, cache, seed, folder), out, seed)
 
 
 def write_report(df, out: Path, spec=None, folder: Optional[Path] = None,
-                 trajectories: bool = True, baseline: str = BASELINE) -> dict:
-    """Write out/comparison.csv, comparison.md and the figures from the rows ``df``.
-    Returns dict(table=..., verdicts=..., files=[...])."""
+                 trajectories: bool = True, baseline: str = BASELINE,
+                 cache: Optional[Path] = None) -> dict:
+    """Write out/comparison.csv, comparison.md and the figures from the rows ``df``; the
+    trajectory figures' runs are kept in ``cache`` (default ``out/study/trajectories``,
+    :func:`trajectory_runs`). Returns dict(table=..., verdicts=..., files=[...])."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t = comparison_table(df, baseline)
     t.to_csv(out / "comparison.csv", index=False)
     files = [out / "comparison.csv", out / "capture_box.png", out / "enclosure_box.png",
              out / "success.png"]
-    plot_box(df, out / "capture_box.png")
-    plot_box(df, out / "enclosure_box.png", "enclosure_period", "enclosed")
+    plot_box(df, out / "capture_box.png", baseline=baseline)
+    plot_box(df, out / "enclosure_box.png", "enclosure_period", "enclosed", baseline)
     plot_success(t, out / "success.png")
-    strategies = _order(df["strategy"], baseline)
+    strategies = strategy_order(df["strategy"], baseline)
     cases = list(dict.fromkeys(df["scenario"]))
     traj = []
     if trajectories and spec is not None:
-        traj = plot_trajectory_grid(spec, strategies, cases, out, folder=folder)
+        traj = plot_trajectory_grid(spec, strategies, cases, out, folder=folder, cache=cache)
         files += traj
     v = verdicts(t, df, baseline)
     seeds = df.groupby(["scenario", "strategy"]).size()

@@ -21,7 +21,6 @@ import hashlib
 import itertools
 import json
 import math
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -255,26 +254,18 @@ def load_study_spec(name_or_path: str | Path) -> tuple[StudySpec, Optional[Path]
     Returns (spec, folder of the file, None for a built-in): relative scenario paths are
     looked up in that folder first.
     """
-    path = Path(name_or_path)
-    if path.is_file():
-        from ..world.scenario import ScenarioError, read_text
+    from ..world.tomlfile import parse_toml, read_text
 
-        try:              # one line naming the file for UTF-16, Latin-1 or binary files
-            text = read_text(path)
-        except ScenarioError as e:
-            raise StudyError(str(e).replace("scenario files", "study files")) from None
-        source, folder = str(path), path.parent
+    path = Path(name_or_path)
+    if path.is_file():     # one line naming the file for UTF-16, Latin-1 or binary files
+        text, source, folder = read_text(path, "study", StudyError), str(path), path.parent
     elif str(name_or_path) in builtin_study_names():
         res = resources.files("swarmhunt.studies") / "builtin" / f"{name_or_path}.toml"
         text, source, folder = res.read_text(encoding="utf-8"), f"built-in {name_or_path}", None
     else:
         raise StudyError(f"no study {str(name_or_path)!r}: not a file, and not a built-in "
                          f"(built-ins: {', '.join(builtin_study_names())})")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise StudyError(f"{source}: not valid TOML: {err}") from None
-    return validate_study_spec(data, source), folder
+    return validate_study_spec(parse_toml(text, source, StudyError), source), folder
 
 
 def _seed_problems(spec: StudySpec) -> tuple[list[int], list[str]]:
@@ -376,35 +367,16 @@ def grid_points(spec: StudySpec, source: str = "<study>") -> list[dict]:
 
 
 # ---------------------------------------------------------------------------------------------
-# strategies (through the registry of swarmhunt.strategies when it exists)
-
-
-def _registry():
-    """The strategy registry module, or None where this version has none (then only svf)."""
-    from importlib import import_module
-
-    try:
-        return import_module("swarmhunt.strategies")
-    except ModuleNotFoundError as e:
-        if e.name == "swarmhunt.strategies":
-            return None
-        raise
+# strategies (through the registry of swarmhunt.strategies)
 
 
 def check_strategy(name: str, params: dict, where: str) -> dict:
     """The strategy ``name`` with ``params`` resolved (every parameter, defaults filled in);
     raise :class:`StudyError` unless it is a known strategy taking these parameters."""
-    reg = _registry()
-    if reg is None:
-        if name != DEFAULT_STRATEGY:
-            raise StudyError(f"{where}: unknown strategy {name!r}; available: "
-                             f"{DEFAULT_STRATEGY}")
-        if params:
-            raise StudyError(f"{where}: strategy {name!r} takes no parameters here, got "
-                             f"{', '.join(params)} (the SVF model's parameters go in [grid])")
-        return {"name": name}
+    from ..strategies import resolve
+
     try:
-        return reg.resolve({"name": name, **params})
+        return resolve({"name": name, **params})
     except (KeyError, ValueError, TypeError) as e:
         msg = e.args[0] if e.args else str(e)
         raise StudyError(f"{where}: {msg}") from None
@@ -520,12 +492,13 @@ def scenario_for(name: str, folder: Optional[Path]):
 
 
 def strategy_text(name: str, params: dict) -> str:
-    """The canonical text of a strategy and its parameters, every default filled in where the
-    registry exists (part of the episode id): ``{"name":"pursuit","speed_fraction":1.0}``."""
+    """The canonical text of a strategy and its parameters, every default filled in (part of
+    the episode id): ``{"name":"pursuit","speed_fraction":1.0}``."""
+    from ..strategies import entry
+
     full = check_strategy(name, params, "strategy")
-    reg = _registry()
-    if "module" in full and reg is not None:     # a plug-in: its code's version too
-        full["code"] = reg.entry(full["name"]).digest[:16]
+    if "module" in full:                         # a plug-in: its code's version too
+        full["code"] = entry(full["name"]).digest[:16]
     return json.dumps(full, sort_keys=True, separators=(",", ":"))
 
 

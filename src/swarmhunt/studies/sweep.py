@@ -3,9 +3,10 @@
 :func:`iter_sweep` / :func:`sweep` run a scenario over a grid of control periods Γ and
 attraction gains c_1 (``attraction_gain``), a few seeds each, and return one record per run
 (:data:`COLUMNS`); :func:`write_csv` writes records as they arrive (an interrupted sweep keeps
-the rows it finished), :func:`read_csv` reads them back, and :func:`plot_sweep` draws capture
-period against Γ with the theorem bounds on the same axes. ``swarmhunt check SCENARIO --sweep``
-is the command-line front end. matplotlib is imported only inside :func:`plot_sweep`.
+the rows it finished), :func:`read_csv` reads them back, and :func:`plot_sweep`
+(:mod:`swarmhunt.viz.studies`, where it is drawn) draws capture period against Γ with the
+theorem bounds on the same axes (:func:`sweep_bounds`, also there). ``swarmhunt check SCENARIO
+--sweep`` is the command-line front end.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import math
 from pathlib import Path
 from typing import Callable, Iterable, Iterator, Optional, Sequence
 
+from ..viz.studies import plot_sweep, sweep_bounds  # noqa: F401  (this module's API too)
 from .spec import MAX_VALUES, GridError, parse_values  # noqa: F401  (this module's API too)
 
 #: CSV columns, one row per run. ``mu`` is Theorem 2's μ measured over the run
@@ -67,9 +69,11 @@ def grid_size(gammas: Sequence[float], gains: Sequence[float], seeds: Sequence[i
     return len(gammas) * len(gains) * len(seeds)
 
 
-def grid_points(scenario, gammas: Sequence[float], gains: Sequence[float],
-                seeds: Sequence[int], periods: Optional[int] = None) -> list[tuple]:
-    """The validated grid: [(c_1, Γ, scenario with both set, seed), ...] in run order.
+def sweep_points(scenario, gammas: Sequence[float], gains: Sequence[float],
+                 seeds: Sequence[int], periods: Optional[int] = None) -> list[tuple]:
+    """The validated sweep: [(c_1, Γ, scenario with both set, seed), ...] in run order (the
+    grid expanded by the study's own :func:`~.spec.grid_points`, then a scenario and the
+    seeds per point).
 
     Raises :class:`GridError` (or ``ScenarioError``) before anything runs if a value is bad.
     """
@@ -110,7 +114,7 @@ def iter_sweep(scenario, gammas: Sequence[float], gains: Sequence[float], seeds:
     from ..engine.run import simulate
     from ..model.stability import mu_from_run
 
-    points = grid_points(scenario, gammas, gains, seeds, periods)
+    points = sweep_points(scenario, gammas, gains, seeds, periods)
     total = len(points)
     for done, (c1, g, sc, seed) in enumerate(points, 1):
         run = simulate(sc, seed=seed)
@@ -188,206 +192,6 @@ def read_csv(path: str | Path) -> list[dict]:
 
 
 # ---------------------------------------------------------------------------------------------
-# the figure
-
-
-def sweep_bounds(params, gains: Sequence[float], records: Sequence[dict] = ()) -> dict:
-    """The Section 4 bounds drawn by :func:`plot_sweep`, as numbers.
-
-    Returns ``{"theorem4": max(t_mit, t_mahv), "gains": {c_1: {...}}}`` with, per c_1:
-    ``theorem1`` = 2/c_1; ``mu`` = the largest μ measured in the records of that c_1 (None if
-    none); ``theorem2`` = 2/(d_1 μ) (None without μ); ``eq26`` = (lower, upper) of eq (26)
-    with Theorem 2 left out (upper = 2/c_1); ``eq26_mu`` = eq (26) with the measured μ
-    (None without μ; lower >= upper means empty).
-    """
-    from ..model.stability import interval_26, theorem1_upper_bound, theorem4
-
-    t4 = theorem4(params.robot_max_turn_rate, params.robot_max_turn_accel,
-                  params.robot_max_speed, params.robot_max_accel, params.prey_walk_speed)
-    out = {"theorem4": t4.lower_limit, "gains": {}}
-    for c1 in gains:
-        p = _with_gain(params, c1)
-        mus = [r["mu"] for r in records
-               if r.get("mu") is not None and math.isclose(r["attraction_gain"], c1)]
-        mu = max(mus) if mus else None
-        out["gains"][c1] = dict(
-            theorem1=theorem1_upper_bound(c1), mu=mu,
-            theorem2=None if mu is None else 2.0 / (params.repulsion_gain * mu),
-            eq26=interval_26(p), eq26_mu=None if mu is None else interval_26(p, mu))
-    return out
-
-
-def _with_gain(params, c1):
-    import dataclasses
-
-    return dataclasses.replace(params, attraction_gain=float(c1))
-
-
-def _blank(label: str):
-    from matplotlib.lines import Line2D
-
-    return Line2D([], [], ls="none", label=label)
-
-
-def _median(values: list[float]) -> float:
-    s = sorted(values)
-    n = len(s)
-    return s[n // 2] if n % 2 else 0.5 * (s[n // 2 - 1] + s[n // 2])
-
-
-def plot_sweep(records: Sequence[dict], params, path: str | Path | None = None, *,
-               title: str | None = None, period_limit: int | None = None,
-               scenario_gamma: float | None = None, dpi: int = 150):
-    """Capture period against Γ, one series per c_1, with the Section 4 bounds; a Figure.
-
-    Each run is a small dot at its capture period (a hollow circle when two robots came
-    closer than 2 ``robot_radius``, i.e. touched); runs not captured are crosses in a band
-    above the period limit (one row per c_1). The line per c_1 is the median over the seeds (a
-    run not captured counts as beyond the limit, so a median in the band means most seeds
-    failed). Vertical lines: Theorem 4's lower limit max(t_mit, t_mahv) (black, dashed);
-    Theorem 1's upper limit 2/c_1 per c_1 (dash-dot, in the series colour, labelled "off axis"
-    when beyond the Γ range); Theorem 2's 2/(d_1 μ) with the largest μ measured for that c_1
-    (dotted, visible only when on the axes). Eq (26) is one bar per c_1 under the data, from
-    the Theorem 4 limit to 2/c_1 (Theorem 2 left out); the legend says what eq (26) becomes
-    with the measured μ. Common entries are in a legend inside the axes, one column per c_1
-    below them.
-    Artists carry gids: ``theorem4``, ``theorem1-<c1>``, ``theorem2-<c1>``, ``eq26-<c1>``,
-    ``median-<c1>``, ``runs-<c1>``, ``contact-<c1>``, ``not-captured-<c1>``, ``scenario`` (c1
-    formatted with ``:g``).
-    records: as from :func:`iter_sweep` or :func:`read_csv`. params: the scenario's ``Params``
-    (d_1, robot_radius and the Theorem 4 fields). period_limit: the runs' period limit
-    (default: the largest ``periods`` among the records). scenario_gamma: the scenario's own
-    Γ, drawn as a thin grey line. path: also save a PNG there (``dpi``).
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Rectangle
-
-    if not records:
-        raise ValueError("records: no runs to draw")
-    gains = sorted({float(r["attraction_gain"]) for r in records})
-    gammas = sorted({float(r["gamma"]) for r in records})
-    limit = int(period_limit) if period_limit is not None else max(int(r["periods"])
-                                                                   for r in records)
-    b = sweep_bounds(params, gains, records)
-    captured = [r["capture_period"] for r in records if r["captured"]]
-    radius = getattr(params, "robot_radius", None)
-    contact = 2.0 * radius if radius else None
-    y_top = max([limit] + captured)
-    bar_h = y_top * 0.035
-    y_nc = [y_top + (1.2 + 0.9 * i) * bar_h for i in range(len(gains))]  # "not captured" rows
-    y_bottom = -(len(gains) * 1.35 + 0.6) * bar_h
-
-    span = (gammas[-1] - gammas[0]) or max(gammas[0], 0.1)
-    step = min((b2 - a2 for a2, b2 in zip(gammas, gammas[1:])), default=span * 0.1)
-    x_lo = min(gammas[0] - step, b["theorem4"] - step)
-    x_hi = gammas[-1] + step
-    for c1 in gains:                              # pull in 2/c_1 when it is just beyond the grid
-        t1 = b["gains"][c1]["theorem1"]
-        if gammas[-1] < t1 <= gammas[-1] + 0.3 * span:
-            x_hi = max(x_hi, t1 + step)
-    x_lo = max(x_lo, 0.0)
-
-    fig = Figure(figsize=(12, 7.4), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
-               "#17becf"]
-    t4_line = ax.axvline(b["theorem4"], color="black", ls="--", lw=1.4, gid="theorem4",
-                         label=f"Theorem 4: Γ > max(t_mit, t_mahv) = {b['theorem4']:.3f}")
-    groups = []
-    for i, c1 in enumerate(gains):
-        col = colours[i % len(colours)]
-        key = f"{c1:g}"
-        rows = [r for r in records if math.isclose(r["attraction_gain"], c1)]
-        hit = [r["captured"] and contact is not None and r["min_robot_distance"] is not None
-               and r["min_robot_distance"] < contact for r in rows]
-        xs = [r["gamma"] for r, h in zip(rows, hit) if r["captured"] and not h]
-        ys = [r["capture_period"] for r, h in zip(rows, hit) if r["captured"] and not h]
-        ax.scatter(xs, ys, s=14, color=col, alpha=0.35, lw=0, gid=f"runs-{key}")
-        xs = [r["gamma"] for r, h in zip(rows, hit) if h]
-        ys = [r["capture_period"] for r, h in zip(rows, hit) if h]
-        ax.scatter(xs, ys, s=22, facecolors="none", edgecolors=col, alpha=0.6, lw=0.9,
-                   gid=f"contact-{key}")
-        xn = [r["gamma"] for r in rows if not r["captured"]]
-        ax.scatter(xn, [y_nc[i]] * len(xn), marker="x", s=30, color=col, lw=1.2, zorder=3,
-                   gid=f"not-captured-{key}")
-        mx, my = [], []
-        for g in gammas:
-            vals = [r["capture_period"] if r["captured"] else math.inf
-                    for r in rows if math.isclose(r["gamma"], g)]
-            if vals:
-                med = _median(vals)
-                mx.append(g)
-                my.append(y_nc[i] if math.isinf(med) else med)
-        group = [ax.plot(mx, my, "-o", color=col, ms=3.5, lw=1.6, gid=f"median-{key}",
-                         label=f"c_1 = {key}: median over the seeds")[0]]
-        bb = b["gains"][c1]
-        t1 = bb["theorem1"]
-        off = "" if t1 <= x_hi else " (off axis →)"
-        group.append(ax.axvline(t1, color=col, ls="-.", lw=1.4, gid=f"theorem1-{key}",
-                                label=f"Theorem 1: Γ < 2/c_1 = {t1:.3g}{off}"))
-        if bb["theorem2"] is not None:
-            t2 = bb["theorem2"]
-            lo2, hi2 = bb["eq26_mu"]
-            off = " (off axis ←)" if t2 < x_lo else " (off axis →)" if t2 > x_hi else ""
-            group.append(ax.axvline(t2, color=col, ls=":", lw=1.4, gid=f"theorem2-{key}",
-                                    label=f"Theorem 2: Γ < 2/(d_1 μ) = {t2:.2g}{off}"))
-            group.append(_blank(f"    μ = {bb['mu']:.3g}, the largest measured"))
-            group.append(_blank("    (26) with it: " + (
-                "empty" if lo2 >= hi2 else f"{lo2:.3g} < Γ < {hi2:.3g}")))
-        groups.append(group)
-        lo, hi = bb["eq26"]
-        y0 = y_bottom + (0.6 + 1.35 * i) * bar_h
-        ax.add_patch(Rectangle((lo, y0), max(hi - lo, 0.0), bar_h, color=col, alpha=0.55,
-                               lw=0, gid=f"eq26-{key}"))
-        ax.text(x_lo + 0.01 * (x_hi - x_lo), y0 + bar_h / 2, f"(26) c_1 = {key}",
-                va="center", ha="left", fontsize=8, color=col)
-    ax.axhline(limit, color="0.5", lw=0.8, ls=":")
-    ax.text(x_lo + 0.01 * (x_hi - x_lo), y_nc[-1] + 0.7 * bar_h,
-            f"not captured within {limit} periods (one row per c_1)", ha="left",
-            va="bottom", fontsize=8, color="0.3")
-    common = [t4_line]
-    if scenario_gamma is not None:
-        common.append(ax.axvline(scenario_gamma, color="0.55", lw=0.9, gid="scenario",
-                                 label=f"the scenario's Γ = {scenario_gamma:g}"))
-    common.append(ax.plot([], [], ls="none", marker="o", color="0.3", alpha=0.4, ms=4,
-                          label="one run (seed)")[0])
-    if contact is not None:
-        common.append(ax.plot([], [], ls="none", marker="o", mfc="none", mec="0.3", ms=5,
-                              label=f"captured, but two robots came closer than "
-                                    f"2 robot_radius = {contact:g}")[0])
-    common.append(ax.plot([], [], ls="none", marker="x", color="0.3",
-                          label=f"not captured in {limit} periods")[0])
-    common.append(Rectangle((0, 0), 0, 0, color="0.4", alpha=0.55, lw=0,
-                            label="bars: eq (26), Theorem 2 left out"))
-    ax.set_xlim(x_lo, x_hi)
-    ax.set_ylim(y_bottom, y_nc[-1] + 2.2 * bar_h)
-    ax.set_xlabel("control period Γ (T)")
-    ax.set_ylabel("capture period (periods until the termination test passes)")
-    ax.grid(alpha=0.25)
-    # the common entries inside the axes, over the (usually empty) upper middle; one column
-    # per c_1 below the axes
-    ax.legend(handles=common, loc="upper left", bbox_to_anchor=(0.22, 0.93), fontsize=8,
-              framealpha=0.92)
-    if len(groups) <= 4:
-        rows = max(len(g) for g in groups)
-        handles = [h for g in groups for h in g + [_blank("") for _ in range(rows - len(g))]]
-        ncols = len(groups)
-    else:
-        handles, ncols = [h for g in groups for h in g], 3
-    fig.legend(handles, [h.get_label() for h in handles], loc="outside lower center",
-               ncols=ncols, fontsize=8, frameon=False)
-    if title:
-        ax.set_title(title)
-    if path is not None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=dpi)
-    return fig
-
-
-# ---------------------------------------------------------------------------------------------
 # CSV and figure together, on the study runner (the command line's sweep)
 
 
@@ -443,7 +247,7 @@ def sweep_to_files(scenario, gammas, gains, seeds, out_dir: str | Path, periods=
 
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    points = grid_points(scenario, gammas, gains, seeds, periods)     # errors before files
+    points = sweep_points(scenario, gammas, gains, seeds, periods)     # errors before files
     total = len(points)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -3,7 +3,9 @@ steps a world, and running never draws (``Run.save`` writes data only).
 
 ``save_figures(run, out_dir)`` writes every figure of a run (what ``swarmhunt run`` and
 ``swarmhunt plot`` write); the modules: :mod:`.plotting` (the figures), :mod:`.animate`,
-:mod:`.report`.
+:mod:`.report`, and :mod:`.studies`: the figures of studies, sweeps and comparisons, drawn from
+their tables and recorded runs (``plot_sweep``, ``plot_summary``, ``plot_box``,
+``plot_success``, ``plot_trajectory_grid``, also importable from here; they load on first use).
 """
 
 from __future__ import annotations
@@ -33,3 +35,16 @@ def save_figures(run, out_dir, fmt="png") -> list[Path]:
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     return written
+
+
+#: Names of :mod:`.studies` importable from here, loaded on first use.
+_STUDIES = ("plot_box", "plot_success", "plot_summary", "plot_sweep", "plot_trajectory_grid",
+            "sweep_bounds")
+
+
+def __getattr__(name):
+    if name in _STUDIES:
+        from . import studies
+
+        return getattr(studies, name)
+    raise AttributeError(f"module 'swarmhunt.viz' has no attribute {name!r}")

@@ -22,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-import tomllib
 import warnings
 from collections.abc import Sequence
 from importlib import resources
@@ -40,6 +39,7 @@ from ..model.params import (
     CONTROL_PERIOD_MAX, CONTROL_PERIOD_MIN, FIELD_NAMES, Params, _META, range_text,
 )
 from .schema import Strict as _Strict
+from .tomlfile import parse_toml, read_text as _read_text
 
 NAME_MAX = 64
 NAME_RULE = (f"1-{NAME_MAX} characters from A-Z a-z 0-9 . _ - starting with a letter or digit "
@@ -445,26 +445,9 @@ def start_warnings(scenario: Scenario) -> list[str]:
 
 
 def read_text(path: Path) -> str:
-    """The file as UTF-8 text, or a one-line ScenarioError naming the file and the problem."""
-    try:
-        raw = path.read_bytes()
-    except OSError as err:
-        raise ScenarioError(f"{path}: cannot read the file ({err.strerror or err})") from None
-    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
-        raise ScenarioError(f"{path}: the file is UTF-16 text (byte-order mark); scenario "
-                            "files must be UTF-8: save it as UTF-8")
-    if raw.startswith(b"\xef\xbb\xbf"):
-        raw = raw[3:]                                  # a UTF-8 byte-order mark is harmless
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as err:
-        raise ScenarioError(
-            f"{path}: not UTF-8 text (byte 0x{raw[err.start]:02x} at offset {err.start} is "
-            "invalid); scenario files must be UTF-8 TOML: save it as UTF-8") from None
-    if "\x00" in text:
-        raise ScenarioError(f"{path}: contains NUL bytes at offset {text.index(chr(0))}: a "
-                            "binary file, not a TOML scenario")
-    return text
+    """The file as UTF-8 text, or a one-line ScenarioError naming the file and the problem
+    (:func:`swarmhunt.world.tomlfile.read_text`, the loader studies share)."""
+    return _read_text(path, "scenario", ScenarioError)
 
 
 def load_scenario(name_or_path: str | Path, strict: bool = False) -> Scenario:
@@ -481,11 +464,7 @@ def load_scenario(name_or_path: str | Path, strict: bool = False) -> Scenario:
     else:
         raise ScenarioError(f"no scenario {str(name_or_path)!r}: not a file, and not a built-in "
                             f"(built-ins: {', '.join(builtin_names())})")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"{source}: not valid TOML: {err}") from None
-    scenario = validate_scenario(data, source)
+    scenario = validate_scenario(parse_toml(text, source, ScenarioError), source)
     problems = start_warnings(scenario)
     if strict and problems:
         raise ScenarioError(f"{source}: refused with --strict ({len(problems)} problem(s) at "
