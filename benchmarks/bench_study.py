@@ -8,6 +8,14 @@ The kernels are compiled (or loaded from the cache) in this process first; worke
 (a spawned interpreter importing NumPy, Numba and the package, loading the cached kernels) is
 inside the timed wall time and reported apart as "start-up". Figures depend on the machine and
 its load: compare within one run.
+
+``python benchmarks/bench_study.py --compare [OUT]`` measures ``swarmhunt compare`` instead
+(issue 25): without OUT it runs ``compare --seeds 3`` (paper-sec6, 2 workers) into a scratch
+folder, timed end to end (episodes apart) and again resumed (no episode: the report alone,
+the trajectory runs loaded from ``OUT/study/trajectories``); then, on OUT's rows resampled to
+``--seeds-report`` (100) seeds per case and strategy, the statistics, the report files and
+each figure. It uses the package's own kernel cache (a cold cache compiles first: run it
+twice, or after a ``swarmhunt compare``).
 """
 
 from __future__ import annotations
@@ -44,10 +52,109 @@ def _run(spec, **kw):
     return res, wall, chunk_s
 
 
+def _timed(label, f, *args, repeats=1, **kw):
+    """f(*args, **kw) ``repeats`` times; prints the best and the spread; returns the result."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = f(*args, **kw)
+        times.append(time.perf_counter() - t0)
+    spread = f" (of {repeats}: {min(times):.2f}-{max(times):.2f})" if repeats > 1 else ""
+    print(f"  {label:<52}{min(times):8.2f} s{spread}")
+    return out
+
+
+def _resampled(df, seeds: int):
+    """df's rows of each (scenario, strategy) drawn with replacement to ``seeds`` rows,
+    numbered 0..seeds-1 (a seeded draw): a results table of that size, real values."""
+    import numpy as np
+    import pandas as pd
+
+    rng = np.random.default_rng(7)
+    parts = []
+    for _, g in df.groupby(["scenario", "strategy"], sort=False):
+        take = g.iloc[rng.integers(0, len(g), seeds)].copy()
+        take["seed"] = np.arange(seeds)
+        parts.append(take)
+    return pd.concat(parts, ignore_index=True)
+
+
+def compare_bench(out, seeds_report: int):
+    """The compare section (module docstring)."""
+    from pathlib import Path
+
+    from swarmhunt.studies import compare as cmp
+    from swarmhunt.studies.store import load_study
+
+    print(f"machine: {platform.machine()} {os.cpu_count()} cpus, python "
+          f"{platform.python_version()}, load average {os.getloadavg()[0]:.2f} at the start")
+    if out is None:
+        out = Path(tempfile.mkdtemp(prefix="swarmhunt-bench-compare-"))
+        print("\nswarmhunt compare --seeds 3 (paper-sec6, 2 workers), end to end:")
+        t0 = time.perf_counter()
+        rep = cmp.compare("paper-sec6", out, seeds=3, workers=2)
+        wall = time.perf_counter() - t0
+        ep = rep["study"].seconds
+        print(f"  {'end to end':<52}{wall:8.2f} s")
+        print(f"  {'of which the episodes (the study runner)':<52}{ep:8.2f} s")
+        print(f"  {'the rest: expansion, statistics, report, figures':<52}{wall - ep:8.2f} s")
+        t0 = time.perf_counter()
+        cmp.compare("paper-sec6", out, seeds=3, workers=2)
+        print(f"  {'again, resumed (no episode; trajectory runs kept)':<52}"
+              f"{time.perf_counter() - t0:8.2f} s")
+    out = Path(out)
+    df = _resampled(load_study(out / "study"), seeds_report)
+    n_cases, n_strats = df["scenario"].nunique(), df["strategy"].nunique()
+    print(f"\nthe report of {len(df)} rows ({n_cases} cases x {n_strats} strategies x "
+          f"{seeds_report} seeds, resampled from {out / 'study'}):")
+    scratch = Path(tempfile.mkdtemp(prefix="swarmhunt-bench-report-"))
+    try:
+        t = _timed("comparison_table (bootstrap, Mann-Whitney, Fisher, Holm)",
+                   cmp.comparison_table, df, repeats=3)
+        v = _timed("verdicts", cmp.verdicts, t, df, repeats=3)
+        _timed("markdown_table", cmp.markdown_table, t, repeats=3)
+        assert len(v) == 7
+        _timed("plot_box (capture_box.png; the first loads matplotlib)", cmp.plot_box, df,
+               scratch / "capture_box.png", repeats=2)
+        _timed("plot_box (enclosure_box.png)", cmp.plot_box, df, scratch / "e.png",
+               "enclosure_period", "enclosed", repeats=2)
+        _timed("plot_success (success.png)", cmp.plot_success, t, scratch / "success.png",
+               repeats=2)
+        _timed("write_report without the trajectory figures", cmp.write_report, df, scratch,
+               None, None, False, repeats=2)
+        from swarmhunt.studies.spec import load_study_spec
+
+        spec, _ = load_study_spec("paper-sec6")       # OUT is a compare of paper-sec6
+        kept = out / "study" / cmp.TRAJECTORY_RUNS
+        strategies = cmp.strategy_order(df["strategy"])
+        cases = list(dict.fromkeys(df["scenario"]))
+        if kept.is_dir():
+            runs = _timed(f"trajectory runs loaded ({len(cases) * len(strategies)}, kept)",
+                          cmp.trajectory_runs, spec, strategies, cases, kept)
+        fresh = scratch / "runs"
+        runs = _timed(f"trajectory runs simulated and saved "
+                      f"({len(cases) * len(strategies)})", cmp.trajectory_runs, spec,
+                      strategies, cases, fresh)
+        from swarmhunt.viz.studies import plot_trajectory_grid
+
+        _timed(f"trajectory figures drawn ({len(cases)} files)", plot_trajectory_grid, runs,
+               scratch)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="paper-seeds over 40 seeds")
+    ap.add_argument("--compare", nargs="?", const="", default=None, metavar="OUT",
+                    help="measure swarmhunt compare (on OUT, a compare folder, or a fresh "
+                         "--seeds 3 run) instead of the runner")
+    ap.add_argument("--seeds-report", type=int, default=100,
+                    help="seeds per case and strategy of the timed report (default 100)")
     args = ap.parse_args()
+    if args.compare is not None:
+        compare_bench(args.compare or None, args.seeds_report)
+        return
     os.environ.setdefault("NUMBA_CACHE_DIR", tempfile.mkdtemp(prefix="swarmhunt-bench-"))
     from swarmhunt import simulate_batch
 
