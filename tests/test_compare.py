@@ -108,7 +108,9 @@ def test_the_trajectory_runs_are_recorded_once_and_kept_in_the_study(tmp_path, m
     assert [s for s, _ in runs["sec6-m3"]] == ["svf", "pursuit"]
     lone = simulate("sec6-m3", seed=0, periods=30, strategy="pursuit", stop_on_capture=False)
     kept_run = runs["sec6-m3"][1][1]
-    for k in ("robot_pose", "prey_pose", "control_mode"):
+    assert set(kept_run.arrays) == {"robot_pose", "prey_pose", "control_mode"} | {
+        k for k in lone.arrays if k.startswith("obstacle_")}       # what the figure draws
+    for k in kept_run.arrays:
         np.testing.assert_array_equal(kept_run.arrays[k], lone.arrays[k])
     assert kept_run.metrics == lone.metrics
 

@@ -180,9 +180,10 @@ def comparison_table(df, baseline: str = BASELINE, seed: int = BOOT_SEED):
     cols = {c: df[c].astype(float).to_numpy() for c in MEAN_COLUMNS + MEDIAN_COLUMNS
             if c in df}
     rows = []
+    strategies = strategy_order(df["strategy"], baseline)
     for case in dict.fromkeys(df["scenario"]):
         base = groups.get((case, baseline))
-        for strat in strategy_order(df["strategy"], baseline):
+        for strat in strategies:
             idx = groups.get((case, strat))
             if idx is None:
                 continue
@@ -427,13 +428,27 @@ def markdown_table(t) -> str:
 #: The study folder's subfolder keeping the trajectory figures' recorded runs (a run folder
 #: each, ``Run.save``), so that a report drawn again does not simulate them again.
 TRAJECTORY_RUNS = "trajectories"
+#: The recorded arrays a kept run holds: what the trajectory figure draws
+#: (``viz.plotting.plot_trajectory``: poses, control modes, the obstacles' arrays).
+TRAJECTORY_ARRAYS = ("robot_pose", "prey_pose", "control_mode")
+
+
+def _for_the_figure(run):
+    """``run`` with the arrays of :data:`TRAJECTORY_ARRAYS` and the obstacles' (``obstacle_*``)
+    only (a tenth of the full record)."""
+    from ..engine.runfolder import Run
+
+    return Run(run.scenario, {k: v for k, v in run.arrays.items()
+                              if k in TRAJECTORY_ARRAYS or k.startswith("obstacle_")},
+               run.metrics)
 
 
 def trajectory_runs(spec, strategies: Sequence[str], cases: Sequence[str], cache: Path,
                     seed: int = 0, folder: Optional[Path] = None) -> dict:
     """The recorded runs the trajectory figures draw: seed ``seed`` of each case and strategy,
     run to the study's period limit with its ``stop_on_capture``. Each is simulated once and
-    kept in the folder ``cache`` (``Run.save``, one folder per run, named by a digest of the
+    kept, with the arrays the figure draws (:data:`TRAJECTORY_ARRAYS`, the obstacles'), in
+    the folder ``cache`` (``Run.save``, one folder per run, named by a digest of the
     resolved scenario (strategy and seed in it), the strategy's code version for a plug-in
     (:func:`~.spec.strategy_text`), the stop rule and the package version, as an episode id
     is); a report drawn again (a resumed or grown study, ``compare`` run again) loads it.
@@ -457,7 +472,7 @@ def trajectory_runs(spec, strategies: Sequence[str], cases: Sequence[str], cache
             try:
                 run = load_run(where)
             except RunFolderError:            # not there yet (or damaged): simulate it once
-                run = simulate(full, stop_on_capture=spec.stop_on_capture)
+                run = _for_the_figure(simulate(full, stop_on_capture=spec.stop_on_capture))
                 run.save(where)
             out[c].append((s, run))
     return out
