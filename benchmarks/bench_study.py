@@ -60,7 +60,7 @@ def _timed(label, f, *args, repeats=1, **kw):
         out = f(*args, **kw)
         times.append(time.perf_counter() - t0)
     spread = f" (of {repeats}: {min(times):.2f}-{max(times):.2f})" if repeats > 1 else ""
-    print(f"  {label:<52}{min(times):8.2f} s{spread}")
+    print(f"  {label:<58}{min(times):8.2f} s{spread}")
     return out
 
 
@@ -95,12 +95,12 @@ def compare_bench(out, seeds_report: int):
         rep = cmp.compare("paper-sec6", out, seeds=3, workers=2)
         wall = time.perf_counter() - t0
         ep = rep["study"].seconds
-        print(f"  {'end to end':<52}{wall:8.2f} s")
-        print(f"  {'of which the episodes (the study runner)':<52}{ep:8.2f} s")
-        print(f"  {'the rest: expansion, statistics, report, figures':<52}{wall - ep:8.2f} s")
+        print(f"  {'end to end':<58}{wall:8.2f} s")
+        print(f"  {'of which the episodes (the study runner)':<58}{ep:8.2f} s")
+        print(f"  {'the rest: expansion, statistics, report, figures':<58}{wall - ep:8.2f} s")
         t0 = time.perf_counter()
         cmp.compare("paper-sec6", out, seeds=3, workers=2)
-        print(f"  {'again, resumed (no episode; trajectory runs kept)':<52}"
+        print(f"  {'again, resumed (no episode; trajectory runs kept)':<58}"
               f"{time.perf_counter() - t0:8.2f} s")
     out = Path(out)
     df = _resampled(load_study(out / "study"), seeds_report)
