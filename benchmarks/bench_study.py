@@ -88,7 +88,8 @@ def compare_bench(out, seeds_report: int):
 
     print(f"machine: {platform.machine()} {os.cpu_count()} cpus, python "
           f"{platform.python_version()}, load average {os.getloadavg()[0]:.2f} at the start")
-    if out is None:
+    made = out is None
+    if made:
         out = Path(tempfile.mkdtemp(prefix="swarmhunt-bench-compare-"))
         print("\nswarmhunt compare --seeds 3 (paper-sec6, 2 workers), end to end:")
         t0 = time.perf_counter()
@@ -141,6 +142,8 @@ def compare_bench(out, seeds_report: int):
                scratch)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+        if made:
+            shutil.rmtree(out, ignore_errors=True)
 
 
 def main():
