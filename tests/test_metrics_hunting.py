@@ -123,7 +123,7 @@ def test_vectorised_metrics_equal_their_per_state_definitions(m):
     assert want.any() or m < 3
     from swarmhunt.engine.metrics import _state_pass
     pose[rng.random((T, m)) < 0.02] = np.nan                 # vanished robots
-    _, ring, lead = _state_pass(pose, prey, radial, P.radius_tolerance)
+    _, ring, lead, _ = _state_pass(pose, prey, radial, P.radius_tolerance)
     u = np.stack([np.cos(prey[:, 2]), np.sin(prey[:, 2])], axis=1)
     ahead = np.einsum("kmi,ki->km", pose[:, :, :2] - prey[:, None, :2], u)
     assert np.array_equal(lead, np.argmax(ahead, axis=1))

@@ -39,20 +39,22 @@ def max_gap_rad(angles: np.ndarray) -> float:
 def _state_pass(pose, prey, radial, tol):
     """One pass over the recorded states (issue 25: a Python loop per state before):
     per state, whether the robots within ε_1 of c_r enclose the prey (:func:`enclosed_states`),
-    how many are within it, and the leader (the robot furthest ahead along the prey's
-    heading; the first NaN when a robot has vanished, as NumPy's argmax gives)."""
+    how many are within it, the leader (the robot furthest ahead along the prey's heading;
+    the first NaN when a robot has vanished, as NumPy's argmax gives), and every robot's
+    bearing about the prey, arctan2(y_j - y_h, x_j - x_h) (rad, (T, m))."""
     T, m = radial.shape
     enc = np.zeros(T, dtype=np.bool_)
     ring = np.zeros(T, dtype=np.int64)
     lead = np.zeros(T, dtype=np.int64)
+    bearing = np.empty((T, m))
     ang = np.empty(m)
     two_pi = 2.0 * np.pi
     for k in range(T):
         n = 0
         for j in range(m):
+            bearing[k, j] = np.arctan2(pose[k, j, 1] - prey[k, 1], pose[k, j, 0] - prey[k, 0])
             if abs(radial[k, j]) < tol:               # insertion sort: m is small
-                b = np.mod(np.arctan2(pose[k, j, 1] - prey[k, 1], pose[k, j, 0] - prey[k, 0]),
-                           two_pi)
+                b = np.mod(bearing[k, j], two_pi)
                 i = n
                 while i > 0 and ang[i - 1] > b:
                     ang[i] = ang[i - 1]
@@ -75,22 +77,28 @@ def _state_pass(pose, prey, radial, tol):
             if ahead > best:
                 best, arg = ahead, j
         lead[k] = arg
-    return enc, ring, lead
+    return enc, ring, lead, bearing
 
 
-@njit(cache=True)
 def bearing_steps(pose, prey):
     """Each robot's change of bearing about the prey from state to state (rad, (T-1, m)):
     ``np.diff(np.unwrap(bearing, axis=0), axis=0)`` of the bearings arctan2(y_j - y_h,
     x_j - x_h), compiled with NumPy's unwrap arithmetic step by step (the same floats)."""
-    T, m = pose.shape[0], pose.shape[1]
+    pose, prey, radial, _ = _state_args(pose, prey, np.zeros(pose.shape[:2]), 0.0)
+    return _unwrapped_steps(_state_pass(pose, prey, radial, 0.0)[3])
+
+
+@njit(cache=True)
+def _unwrapped_steps(bearing):
+    """``np.diff(np.unwrap(bearing, axis=0), axis=0)`` of bearings (T, m), compiled."""
+    T, m = bearing.shape
     out = np.empty((max(T - 1, 0), m))
     two_pi = 2.0 * np.pi
     for j in range(m):
-        prev = np.arctan2(pose[0, j, 1] - prey[0, 1], pose[0, j, 0] - prey[0, 0])
+        prev = bearing[0, j]
         up_prev, corr = prev, 0.0
         for k in range(1, T):
-            p = np.arctan2(pose[k, j, 1] - prey[k, 1], pose[k, j, 0] - prey[k, 0])
+            p = bearing[k, j]
             dd = p - prev
             ddmod = np.mod(dd + np.pi, two_pi) - np.pi
             if ddmod == -np.pi and dd > 0:
@@ -183,7 +191,8 @@ def hunting_metrics(arrays: dict, params, gamma: float, capture_period=None,
     radial, plan, mode = arrays["radial_error"], arrays["plan"], arrays["control_mode"]
     if len(radial) == 0:
         return empty_hunting_metrics()
-    enc, ring, lead = _state_pass(*_state_args(pose, prey, radial, params.radius_tolerance))
+    enc, ring, lead, bearing = _state_pass(*_state_args(pose, prey, radial,
+                                                        params.radius_tolerance))
     enc_k = first_held(enc, int(enclosure_hold))
     dist, rot = _plan_pass(_plans(plan), float(gamma), params.robot_max_accel,
                            params.robot_max_turn_rate, params.robot_max_turn_accel)
@@ -192,7 +201,7 @@ def hunting_metrics(arrays: dict, params, gamma: float, capture_period=None,
     osc_r = osc_b = None
     if start is not None and len(radial) - start >= 3:
         osc_r = float(np.mean(np.std(radial[start:], axis=0)))
-        steps = bearing_steps(*_state_args(pose[start:], prey[start:], radial, 0.0)[:2])
+        steps = _unwrapped_steps(bearing[start:])
         osc_b = float(np.degrees(np.mean(np.std(steps, axis=0))))
     return dict(
         enclosed=enc_k is not None,

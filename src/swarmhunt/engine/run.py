@@ -191,9 +191,10 @@ def simulate(scenario: Scenario | str | Path, seed: Optional[int] = None,
         arrays = _trim(rec, k, every)
         if not world.has_faults:
             del arrays["fault_applied"]
-        kind_of = np.concatenate([[0], np.ones(len(scenario.robots), np.int64),
-                                  world.obs_kind[world.pts_obs]])
-        arrays["neighbour_kind"] = kind_of[arrays["neighbours"] + 1].astype(np.int8)
+        # each neighbour's kind: 1 robot, an obstacle's k', 0 none (id -1: the last entry)
+        kind_of = np.concatenate([np.ones(len(scenario.robots)), world.obs_kind[world.pts_obs],
+                                  [0]]).astype(np.int8)
+        arrays["neighbour_kind"] = kind_of[arrays["neighbours"]]
     arrays["final_pose"] = world.pose.copy()
     arrays["fb_state"] = saved_fb_state(world.fb, world.status)
     arrays["contacts"] = world_contacts(world).copy()
