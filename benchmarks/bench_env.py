@@ -107,7 +107,7 @@ def bench_engine(scenario, worlds, steps, repeats):
     periods in one call (through ``call_kernel``: no retyping per call), the reference for the
     env's own overhead."""
     from swarmhunt.engine.loop import (
-        _EMPTY_RECORD, call_kernel, control, run_batch_serial, switches,
+        EMPTY_RECORD, call_kernel, control, run_batch_serial, switches,
     )
     from swarmhunt.env import BatchHuntEnv
 
@@ -117,12 +117,12 @@ def bench_engine(scenario, worlds, steps, repeats):
     k = {"k": 1}
     m = w.state.pose.shape[1]
     sw = switches(w.config.sid, len(w.geometry.obs_kind), False, m, m + len(w.geometry.pts_body))
-    call_kernel(run_batch_serial, w.state, w.geometry, w.config, _EMPTY_RECORD,
+    call_kernel(run_batch_serial, w.state, w.geometry, w.config, EMPTY_RECORD,
                 control(1, False), *sw)
 
     def run(n):
         k["k"] += n
-        call_kernel(run_batch_serial, w.state, w.geometry, w.config, _EMPTY_RECORD,
+        call_kernel(run_batch_serial, w.state, w.geometry, w.config, EMPTY_RECORD,
                     control(k["k"], False), *sw)
 
     return _rate(run, steps, repeats) * worlds, env.num_agents
@@ -156,11 +156,11 @@ def _compiled_steps(worlds, value):
         w.buffers.actions[..., 0], w.buffers.actions[..., 1] = 0.0, value
         args = w._args
     else:
-        from swarmhunt.engine.loop import _EMPTY_RECORD
+        from swarmhunt.engine.loop import EMPTY_RECORD
 
         a = np.zeros((w.num, w.m, 2))
         a[..., 1] = value
-        args = (w.state, w.geometry, w.config, _EMPTY_RECORD, w.ctl, a, w.frame, w.last_act,
+        args = (w.state, w.geometry, w.config, EMPTY_RECORD, w.ctl, a, w.frame, w.last_act,
                 w.last_action, w.weights, w.obs, w.rew, w.radial, w.spacing, w.n_robot,
                 w.n_obstacle)
     return lambda n: drive(n, *args)

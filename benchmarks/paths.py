@@ -20,7 +20,7 @@ numba.set_num_threads(1)
 
 from swarmhunt.engine import batch as B  # noqa: E402
 from swarmhunt.engine.loop import (  # noqa: E402
-    _EMPTY_RECORD, call_kernel, control, run_batch_parallel, run_batch_serial, run_world,
+    EMPTY_RECORD, call_kernel, control, run_batch_parallel, run_batch_serial, run_world,
     switches,
 )
 from swarmhunt.engine.run import make_world  # noqa: E402
@@ -45,9 +45,9 @@ def main(name="paper-sim1", worlds=2000, periods=300):
             t = time.perf_counter()
             if kernel is None:
                 for w in range(worlds):
-                    run_world(w, st, g, cfg, _EMPTY_RECORD, ctl, *sw)
+                    run_world(w, st, g, cfg, EMPTY_RECORD, ctl, *sw)
             else:
-                call_kernel(kernel, st, g, cfg, _EMPTY_RECORD, ctl, *sw)
+                call_kernel(kernel, st, g, cfg, EMPTY_RECORD, ctl, *sw)
             return time.perf_counter() - t
         return run
 

@@ -28,7 +28,7 @@ from swarmhunt.engine.batch import simulate_batch
 from swarmhunt.engine.metrics import RECORDED_METRICS
 from swarmhunt.engine.run import simulate
 from swarmhunt.model.status import MODE_INERT
-from swarmhunt.model.params import CONTROL_PERIOD_MAX, CONTROL_PERIOD_MIN, FIELD_NAMES, _META
+from swarmhunt.model.params import CONTROL_PERIOD_MAX, CONTROL_PERIOD_MIN, FIELD_NAMES, PARAM_META
 from swarmhunt.model.stability import conditions, mu_from_run
 from swarmhunt.world.scenario import (
     ScenarioError, ScenarioWarning, start_warnings, validate_scenario,
@@ -47,7 +47,7 @@ def _log_uniform(rng, lo, hi):
 def draw_param(rng, name):
     """A value of parameter ``name`` anywhere in its documented range: an end point with
     probability 0.15, else log-uniform over ranges spanning decades, uniform otherwise."""
-    m = _META[name]
+    m = PARAM_META[name]
     if m["kind"] is bool:
         return bool(rng.integers(2))
     lo, hi = m["lo"], m["hi"]

@@ -931,11 +931,12 @@ def step(world: World, k_stop: int, stop_on_capture: bool, rec: Records | None,
     :data:`~.state.Records`, see :func:`new_record`) if given, one row every ``rec_every``
     periods. Returns the period counter reached."""
     call_kernel(run_batch_serial, world.state, world.geometry, world.config,
-                _EMPTY_RECORD if rec is None else rec,
+                EMPTY_RECORD if rec is None else rec,
                 control(k_stop, stop_on_capture, disable_on_contact, rec is not None,
                         rec_every, world.has_faults),
                 *world_switches(world, world.has_faults))
     return int(world.clock[CLK_PERIOD])
 
 
-_EMPTY_RECORD = new_records(0, 0)
+#: The records passed when a call records nothing (one dummy row of 0 robots; never written).
+EMPTY_RECORD = new_records(0, 0)

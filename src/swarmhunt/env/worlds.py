@@ -14,7 +14,7 @@ from typing import Mapping, Optional, Sequence
 
 import numpy as np
 
-from ..engine.loop import _EMPTY_RECORD, control
+from ..engine.loop import EMPTY_RECORD, control
 from ..engine.run import resolve_scenario, make_world, seed_state
 from ..engine.state import CLK_CAPTURE, CLK_PERIOD, Config, WorldState
 from ..model.barriers import FB_MODE
@@ -149,7 +149,7 @@ class HuntWorlds:
         self.obs, self.rew, self.frame, self.last_act = b.obs, b.rew, b.frame, b.last_act
         self.radial, self.spacing, self.n_robot, self.n_obstacle = (
             b.radial, b.spacing, b.n_robot, b.n_obstacle)
-        self._args = (self.state, self.geometry, self.config, _EMPTY_RECORD, self.ctl, b)
+        self._args = (self.state, self.geometry, self.config, EMPTY_RECORD, self.ctl, b)
         self._step = None    # the kernel's compiled entry point, once known (_entry)
         self.seeds = np.zeros(W, dtype=np.int64)
 

@@ -228,7 +228,8 @@ class Params:
 
 
 FIELD_NAMES = tuple(f.name for f in dataclasses.fields(Params))
-_META = {f.name: f.metadata for f in dataclasses.fields(Params)}
+#: Each parameter's metadata (symbol, table, unit, range, meaning), by field name.
+PARAM_META = {f.name: f.metadata for f in dataclasses.fields(Params)}
 
 # Kernel indices: one per field, in declaration order, then the control period Γ.
 # Written out so that readers and numba's globals see them; :func:`check_indices` (run at
@@ -297,7 +298,7 @@ check_indices()
 
 def range_text(name: str) -> str:
     """The valid range of a field, e.g. ``(0, inf)`` or ``[0, 1]``."""
-    m = _META[name]
+    m = PARAM_META[name]
     if m["kind"] is bool:
         return "true or false"
     lo = "(" if m["lo_open"] else "["
@@ -307,9 +308,9 @@ def range_text(name: str) -> str:
 
 def check_value(name: str, value) -> None:
     """Raise ValueError naming the field, the value and the allowed range if out of range."""
-    if name not in _META:
+    if name not in PARAM_META:
         raise ValueError(f"unknown parameter {name!r}; allowed: {', '.join(FIELD_NAMES)}")
-    m = _META[name]
+    m = PARAM_META[name]
     kind = m["kind"]
     if kind is bool:
         if not isinstance(value, (bool, np.bool_)):

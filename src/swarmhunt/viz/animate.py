@@ -138,7 +138,7 @@ def animation_figure(run, states: dict, dpi: int):
     from .plotting import (
         FONT,
         ArenaView,
-        _title,
+        run_title,
         arena_axes,
         arena_legend_handles,
         arena_limits,
@@ -165,7 +165,7 @@ def animation_figure(run, states: dict, dpi: int):
         lo, hi = lo - [grow / 2, 0.0], hi + [grow / 2, 0.0]
     span = float(np.max(hi - lo))
     arena_axes(ax, lo, hi, adjustable="box")
-    fig.suptitle(_title(run), fontsize=FONT, y=0.99)
+    fig.suptitle(run_title(run), fontsize=FONT, y=0.99)
     view = ArenaView(ax, run, size=0.035 * span, font=FONT - 2)
     counter = ax.text(0.015, 0.985, "", transform=ax.transAxes, ha="left", va="top",
                       fontsize=FONT - 1.5, family="monospace", zorder=6, gid="period-counter",

@@ -74,7 +74,8 @@ def lost_rows(run) -> np.ndarray:
     return np.where(gone.any(axis=0), np.argmax(gone, axis=0), -1)
 
 
-def _title(run) -> str:
+def run_title(run) -> str:
+    """The line every figure of ``run`` carries: scenario, strategy, seed and outcome."""
     m = run.metrics
     strategy = m.get("strategy", "svf")
     head = f"{run.scenario.name}, seed {m['seed']}, m = {m['robots']}"
@@ -253,7 +254,7 @@ def plot_trajectory(run, path: Optional[str | Path] = None, ax=None):
     ax.add_patch(Circle(centre, p_r, **DOMAIN_STYLE, zorder=1.8, gid="prey-domain"))
 
     arena_axes(ax, lo, hi)
-    ax.set_title(_title(run), fontsize=FONT + 0.5)
+    ax.set_title(run_title(run), fontsize=FONT + 0.5)
 
     grey = "0.45"
     handles = [
@@ -642,7 +643,7 @@ def _per_robot_series(run, values: np.ndarray, ylabel: str, title: str, gid: str
         a.grid(True, lw=0.3, color="0.88", zorder=0)
     if zx is not None:
         _tail_zoom(zx, k, values, colors, band, start, last)
-    fig.suptitle(title + "\n" + _title(run), fontsize=FONT + 0.5)
+    fig.suptitle(title + "\n" + run_title(run), fontsize=FONT + 0.5)
     handles = ax.get_legend_handles_labels()[0] + extra
     rows = -(-len(handles) // 8)                         # rows of at most 8, evened out
     fig.legend(handles=handles, loc="outside lower center", ncol=-(-len(handles) // rows),
@@ -788,7 +789,7 @@ def plot_snapshots(run, path: Optional[str | Path] = None, periods: Optional[lis
             ax.xaxis.set_tick_params(labelbottom=True)
         if i % cols == 0:
             ax.set_ylabel("y (L)", fontsize=FONT)
-    fig.suptitle(_title(run), fontsize=FONT + 0.5)
+    fig.suptitle(run_title(run), fontsize=FONT + 0.5)
     fig.legend(handles=arena_legend_handles(run), loc="outside lower center", ncol=3,
                fontsize=FONT - 1, frameon=False, handlelength=2.2, columnspacing=1.2)
     _save(fig, path)
@@ -935,7 +936,7 @@ def plot_ring_quality(run, path: Optional[str | Path] = None):
     cx.set_title(f"(c) radius deviations\nlargest {np.max(np.abs(err[active])):.2g} L",
                  fontsize=FONT)
 
-    fig.suptitle("Ring quality at the end: " + _title(run), fontsize=FONT + 0.5)
+    fig.suptitle("Ring quality at the end: " + run_title(run), fontsize=FONT + 0.5)
     _save(fig, path)
     return fig
 

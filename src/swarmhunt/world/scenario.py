@@ -36,7 +36,7 @@ from pydantic import Field, ValidationError, create_model, field_validator, mode
 from .faults import FAULT_KINDS, FaultSpec, check_faults
 from .obstacles import Coord, ObstacleSet, ObstacleSpec, build_obstacles, check_boundary_points
 from ..model.params import (
-    CONTROL_PERIOD_MAX, CONTROL_PERIOD_MIN, FIELD_NAMES, Params, _META, range_text,
+    CONTROL_PERIOD_MAX, CONTROL_PERIOD_MIN, FIELD_NAMES, Params, PARAM_META, range_text,
 )
 from .schema import Strict as _Strict
 from .tomlfile import parse_toml, read_text as _read_text
@@ -56,7 +56,7 @@ class ScenarioWarning(UserWarning):
 
 
 def _param_field(name):
-    m = _META[name]
+    m = PARAM_META[name]
     kind = m["kind"]
     default = dataclasses.fields(Params)[FIELD_NAMES.index(name)].default
     if kind is bool:
@@ -358,9 +358,9 @@ def format_errors(err: ValidationError, source: str) -> str:
             parent = e["loc"][:-1]
             if parent == ("params",):
                 msg += f"; allowed parameters: {', '.join(FIELD_NAMES)}"
-        elif len(e["loc"]) == 2 and e["loc"][0] == "params" and e["loc"][1] in _META:
+        elif len(e["loc"]) == 2 and e["loc"][0] == "params" and e["loc"][1] in PARAM_META:
             name = e["loc"][1]
-            m = _META[name]
+            m = PARAM_META[name]
             msg += f" ({m['symbol']}, {m['table']}, unit {m['unit']}, allowed {range_text(name)})"
         if e["type"] == "value_error":       # our own validators name field and value
             msg = msg.removeprefix("Value error, ")
