@@ -132,7 +132,8 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     :func:`~swarmhunt.simulate`, so every metric (collision counts included) and the
     ``contacts`` array equal a lone run's, bit for bit; ``contacts_truncated`` is then True
     only where the lone run overflows its 4,096 too (collision counts are then lower
-    bounds, as for a lone run). Every world shares one ``boundary_resolution``. strategies: optional per-world
+    bounds, as for a lone run). Every world shares one ``boundary_resolution``.
+    strategies: optional per-world
     strategies (a list as long as seeds of names or ``{"name": ..., **params}``; one batch may
     mix them); default the scenario's ``[strategy]``. faults: optional per-world fault lists
     (each a list of dicts as in :func:`~swarmhunt.simulate`); default the scenario's.

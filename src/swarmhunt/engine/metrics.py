@@ -182,7 +182,8 @@ def hunting_metrics(arrays: dict, params, gamma: float, capture_period=None,
     """The metrics of :data:`RECORDED_METRICS` from a run's arrays recorded every period.
 
     params: the run's :class:`~swarmhunt.params.Params` (ε_1, a_m^H, ω_m^H, ω_am^H of Table 1);
-    gamma: the control period Γ (T, > 0). capture_period: the paper's termination period (Fig 4) or None.
+    gamma: the control period Γ (T, > 0). capture_period: the paper's termination period
+    (Fig 4) or None.
     enclosure_hold: periods (≥ 1) the prey must stay enclosed (docs/comparison.md).
     """
     if int(enclosure_hold) < 1:
