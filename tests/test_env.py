@@ -2,9 +2,7 @@
 with ``simulate``, BatchHuntEnv against lone envs, finiteness under random actions."""
 
 import hashlib
-import json
 import math
-import os
 import re
 from pathlib import Path
 
@@ -27,6 +25,7 @@ from swarmhunt.env import (  # noqa: E402
     OBS_FIELDS, OBS_OFFSET, BatchHuntEnv, gym_env, parallel_env,
 )
 from swarmhunt.env.worlds import HuntWorlds  # noqa: E402
+from stored import check_stored  # noqa: E402  (tests/stored.py)
 
 
 def test_parallel_api_conformance():
@@ -554,13 +553,4 @@ DIGEST_CASES = {
 
 @pytest.mark.parametrize("case", sorted(DIGEST_CASES))
 def test_env_outputs_match_stored_digests(case):
-    got = DIGEST_CASES[case]()
-    if os.environ.get("SWARMHUNT_REGEN_DIGESTS") == "1":
-        stored = json.loads(ENV_DIGESTS.read_text()) if ENV_DIGESTS.is_file() else {}
-        stored[case] = got
-        ENV_DIGESTS.write_text(json.dumps(stored, indent=1, sort_keys=True) + "\n")
-        pytest.skip("digests regenerated")
-    stored = json.loads(ENV_DIGESTS.read_text())[case]
-    assert set(got) == set(stored), f"{case}: outputs changed: {set(got) ^ set(stored)}"
-    differ = sorted(k for k in stored if stored[k] != got[k])
-    assert not differ, f"{case}: outputs differ from the stored digests: {differ}"
+    check_stored(ENV_DIGESTS, case, DIGEST_CASES[case]())

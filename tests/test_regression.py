@@ -8,14 +8,14 @@ commit message.
 """
 
 import hashlib
-import json
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import swarmhunt
+from swarmhunt.engine.metrics import RECORDED_METRICS
+from stored import check_stored  # tests/stored.py
 
 DATA = Path(__file__).parent / "data" / "regression_digests.json"
 # The recorded hunting metrics of the same runs, as engine.metrics computed them before it
@@ -39,21 +39,11 @@ def _digests(name, seed, periods):
 @pytest.mark.parametrize("name,seed,periods", CASES)
 def test_run_matches_stored_digests(name, seed, periods):
     key = f"{name}/seed{seed}/periods{periods}"
-    got = _digests(name, seed, periods)
-    if os.environ.get("SWARMHUNT_REGEN_DIGESTS") == "1":
-        stored = json.loads(DATA.read_text()) if DATA.is_file() else {}
-        stored[key] = got
-        DATA.write_text(json.dumps(stored, indent=1, sort_keys=True) + "\n")
-        pytest.skip("digests regenerated")
-    stored = json.loads(DATA.read_text())[key]
-    differ = sorted(k for k in stored if stored[k] != got.get(k))
-    assert not differ, f"{key}: arrays differ from the stored digests: {differ}"
-    assert set(got) == set(stored), f"{key}: recorded arrays changed: {set(got) ^ set(stored)}"
+    check_stored(DATA, key, _digests(name, seed, periods), "recorded arrays")
 
 
 @pytest.mark.parametrize("name,seed,periods", CASES)
 def test_hunting_metrics_match_stored_values(name, seed, periods):
     run = swarmhunt.simulate(name, seed=seed, periods=periods, stop_on_capture=False)
-    stored = json.loads(HUNTING.read_text())[f"{name}/seed{seed}/periods{periods}"]
-    got = {k: run.metrics[k] for k in stored}
-    assert got == stored, {k: (got[k], stored[k]) for k in stored if got[k] != stored[k]}
+    got = {k: run.metrics[k] for k in RECORDED_METRICS}
+    check_stored(HUNTING, f"{name}/seed{seed}/periods{periods}", got, "hunting metrics")

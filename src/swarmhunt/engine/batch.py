@@ -164,7 +164,8 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
         raise ValueError(f"safety = {safety!r}: give a list of one safety stage per world "
                          f"({len(seeds)}) or None")
     base = resolve_scenario(scenario, None, periods)
-    if params is strategies is faults is safety is None and min(seeds) >= 0:
+    seeds_only = params is None and strategies is None and faults is None and safety is None
+    if seeds_only and min(seeds) >= 0:
         # only the seed differs (validated here): copies, not a validation per world
         scenarios = [base.model_copy(update={"seed": s}) for s in seeds]
     else:
@@ -178,7 +179,7 @@ def simulate_batch(scenario: Scenario | str | Path, seeds: Sequence[int],
     _check_shared_geometry(scenarios)
     shared = base.model_params if params is None else None     # the same for every world
     obstacles = base.obstacle_set()                  # one boundary for all (checked above)
-    if params is strategies is faults is safety is None and not base.faults:
+    if seeds_only and not base.faults:
         # seeds only: one world built, the others its copies with their own generators
         first = make_world(scenarios[0], seeds[0], int(max_contacts), shared, obstacles)
         st, cfg, worlds = World.reseeded(first, [seed_state(s) for s in seeds],

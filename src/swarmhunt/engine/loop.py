@@ -122,9 +122,8 @@ class World:
         """Copies of ``world`` (one without faults) that differ only by their generator's
         start state, one per entry of ``seed_states``: the stacked WorldState and Config
         bundles and the worlds, views into them (see :meth:`use`); what ``World(...)`` gives
-        for each seed state, without building each world. prey_heading: the scenario's
-        (None: each world draws
-        its own from its generator, as ``World`` does)."""
+        for each seed state, without building each world. prey_heading: the scenario's (None:
+        each world draws its own from its generator, as ``World`` does)."""
         if world.has_faults:
             raise ValueError("World.reseeded: worlds with faults draw their faults from the "
                              "seed; build each with World(...)")

@@ -24,7 +24,7 @@ from .runfolder import (  # noqa: F401  (re-exported: the names users import fro
     FIGURES, RUN_FILE_GLOBS, RUN_FILES, Run, RunFolderError, clear_run_files, load_run,
     run_files,
 )
-from .state import STATE_RECORDS, Config, Records, WorldState
+from .state import STATE_RECORDS, Config, Records, WorldState, stack
 from ..world.faults import fault_config, fault_streams
 from ..model.prey import PREY_MODE_NAMES, PREY_X, PREY_Y
 from ..world.scenario import Scenario, load_scenario
@@ -270,10 +270,8 @@ def worlds_metrics(scenarios, worlds, arrays=None, state=None, config=None) -> l
     from .metrics import empty_hunting_metrics, hunting_metrics
 
     if state is None:
-        state = WorldState(*[np.concatenate([getattr(w.state, f) for w in worlds])
-                             for f in WorldState._fields])
-        config = Config(*[np.concatenate([getattr(w.config, f) for w in worlds])
-                          for f in Config._fields])
+        state = stack([w.state for w in worlds], WorldState)
+        config = stack([w.config for w in worlds], Config)
     arrays = arrays or [None] * len(worlds)
     c_r = scenarios[0].params.hunting_radius
     tol = scenarios[0].params.radius_tolerance

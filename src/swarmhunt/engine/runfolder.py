@@ -91,14 +91,14 @@ class Run:
         describes."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
-        with _atomic(out / "run.npz") as tmp:
+        with atomic_file(out / "run.npz") as tmp:
             with open(tmp, "wb") as f:
                 np.savez_compressed(f, **self.arrays)
-        with _atomic(out / "scenario.toml") as tmp:
+        with atomic_file(out / "scenario.toml") as tmp:
             tmp.write_text(
                 f"# Fully resolved scenario of this run: `swarmhunt run {out / 'scenario.toml'}`"
                 " repeats it.\n" + self.scenario.to_toml(), encoding="utf-8")
-        with _atomic(out / "metrics.json") as tmp:
+        with atomic_file(out / "metrics.json") as tmp:
             tmp.write_text(json.dumps(self.metrics, indent=2) + "\n", encoding="utf-8")
         return out
 
@@ -108,15 +108,19 @@ class Run:
 FIGURES = ("trajectory", "radial_error", "f_ab", "snapshots", "ring_quality")  # plotting.PLOTS
 RUN_FILES = ("run.npz", "metrics.json", "scenario.toml", "report.html", "animation.gif",
              "animation.mp4") + tuple(f"{f}.{x}" for f in FIGURES for x in ("png", "svg", "pdf"))
-RUN_FILE_GLOBS = (".*.tmp", ".figures-*")      # what an interrupted save leaves
+RUN_FILE_GLOBS = (".*.tmp", ".*.tmp.*", ".figures-*")   # what an interrupted save leaves
 
 
-class _atomic:
-    """``with _atomic(path) as tmp:`` write tmp, renamed onto path when the block succeeds."""
+class atomic_file:
+    """``with atomic_file(path) as tmp:`` write ``tmp`` (``.NAME.PID.tmp`` beside ``path``,
+    ending in ``path``'s own suffix when ``keep_suffix``: for writers that pick the format
+    from it), renamed onto ``path`` when the block succeeds and removed when it fails: the
+    file is complete or absent."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, keep_suffix: bool = False):
         self.path = Path(path)
-        self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
+        end = self.path.suffix if keep_suffix else ""
+        self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp{end}")
 
     def __enter__(self) -> Path:
         return self.tmp

@@ -33,6 +33,7 @@ from ..model.params import (
 )
 from ..model.prey import PREY_PREV_X, PREY_PREV_Y, PREY_X, PREY_Y
 from ..model.sensing import object_kind, object_position, sense_all, uses_grid
+from ..model.svf import target_frame
 
 # --- observation layout (per agent, float32), generated from this table --------------------
 # (name, size, meaning). ``last_action`` is present only with ``last_action=True``.
@@ -145,13 +146,9 @@ def observe_world(w, st, g, cfg, b):
     zmin = P[P_DISTANCE_CLAMP]
     with_last = b.obs.shape[2] == OBS_SIZE_FULL
     for j in range(m):
-        # ŷ' and ‖p_j1‖ (eq 2) as model.svf.svf_terms_at computes them, bit for bit
+        # ŷ' and ‖p_j1‖ (eq 2), as model.svf.svf_terms_at takes them
+        yx, yy, d1 = target_frame(pose[j, 0], pose[j, 1], pose[j, 2], tx, ty, zmin)
         px, py = tx - pose[j, 0], ty - pose[j, 1]
-        d1 = math.sqrt(px * px + py * py)
-        if d1 < zmin:
-            yx, yy = math.cos(pose[j, 2]), math.sin(pose[j, 2])
-        else:
-            yx, yy = px / d1, py / d1
         xx, xy = yy, -yx
         b.frame[w, j, 0], b.frame[w, j, 1] = yx, yy
         b.radial[w, j] = d1 - c_r

@@ -67,6 +67,19 @@ def svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, n_c, P):
 
 
 @njit(cache=True)
+def target_frame(xj, yj, thj, tx, ty, zmin):
+    """Eq (2)'s frame of robot j at (x_j, y_j, θ_j) (L, L, rad) for a target perceived at
+    (x_h, y_h) (L): ŷ' = p_j1 / ‖p_j1‖ (the robot's own heading when ‖p_j1‖ is below the
+    distance clamp ``zmin``, L, Table 1's guard) and ‖p_j1‖ (L); x̂' = (ŷ'_y, -ŷ'_x).
+    Returns (ŷ'_x, ŷ'_y, ‖p_j1‖)."""
+    px, py = tx - xj, ty - yj
+    d1 = math.sqrt(px * px + py * py)
+    if d1 < zmin:
+        return math.cos(thj), math.sin(thj), d1
+    return px / d1, py / d1, d1
+
+
+@njit(cache=True)
 def svf_terms_at(j, robot, a, b, target, n_c, P):
     """Eqs (2), (3), (4), (9) for robot j at pose ``robot`` = (x_j, y_j, θ_j) (L, L, rad),
     given where it perceives the target, ``target`` = (x_h, y_h) (L), and its two nearest
@@ -85,12 +98,7 @@ def svf_terms_at(j, robot, a, b, target, n_c, P):
     tx, ty = target
     zmin = P[P_DISTANCE_CLAMP]
     ztol = P[P_PHI_ZERO_TOLERANCE]
-    px, py = tx - xj, ty - yj
-    d1 = math.sqrt(px * px + py * py)
-    if d1 < zmin:
-        yx, yy = math.cos(thj), math.sin(thj)
-    else:
-        yx, yy = px / d1, py / d1
+    yx, yy, d1 = target_frame(xj, yj, thj, tx, ty, zmin)
     xx, xy = yy, -yx
     f_t = target_force(d1, n_c, P[P_ATTRACTION_GAIN], P[P_APPROACH_BOOST],
                        P[P_HUNTING_RADIUS], P[P_APPROACH_PERIODS])

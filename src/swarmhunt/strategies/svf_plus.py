@@ -51,7 +51,7 @@ from ..model.params import (
     P_HUNTING_RADIUS, P_PHI_ZERO_TOLERANCE, P_ROBOT_MAX_SPEED, P_ROBOT_SENSING_RADIUS,
 )
 from ..model.sensing import KIND_ROBOT, object_kind
-from ..model.svf import T_SIGA, T_SIGB, neighbour_force
+from ..model.svf import T_SIGA, T_SIGB, neighbour_force, target_frame
 from .base import BIG, SMALL, StrategyInfo, StrategyParam
 from .common import active, nearest_point, present, saturate
 
@@ -212,12 +212,7 @@ def decide(j, s, S, mem):
     s_r = P[P_ROBOT_SENSING_RADIUS]
     tx, ty = s.tgt[j, 0], s.tgt[j, 1]
     xj, yj = pose[j, 0], pose[j, 1]
-    px, py = tx - xj, ty - yj
-    d1 = math.sqrt(px * px + py * py)
-    if d1 < zmin:
-        yx, yy = math.cos(pose[j, 2]), math.sin(pose[j, 2])
-    else:
-        yx, yy = px / d1, py / d1
+    yx, yy, d1 = target_frame(xj, yj, pose[j, 2], tx, ty, zmin)
     xx, xy = yy, -yx
     # mechanism 2: which ring
     n_cap = max(int(TWO_PI * c_r / S[S_SPACING]), 1)

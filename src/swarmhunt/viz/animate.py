@@ -15,13 +15,13 @@ GIF needs only Pillow (a matplotlib dependency). MP4 uses the ffmpeg binary that
 package ``imageio-ffmpeg`` ships (``pip install 'swarmhunt[anim]'``). matplotlib is imported
 inside the functions and drawn on the Agg canvas, never pyplot. Both formats are written while
 the frames are drawn, one frame at a time (memory does not grow with the number of frames),
-into ``NAME.part.SUFFIX``, renamed onto the file asked for at the end (removed if drawing
-fails): an animation file is complete or absent.
+into a temporary ``.NAME.PID.tmp.SUFFIX`` beside it, renamed onto the file asked for at the
+end (removed if drawing fails: ``engine.runfolder.atomic_file``): an animation file is
+complete or absent.
 """
 
 from __future__ import annotations
 
-import os
 from collections import deque
 from pathlib import Path
 from typing import Callable, Optional
@@ -291,10 +291,12 @@ def _write_gif(frames, path: Path, fps: int, total: int, progress) -> None:
     that one instead. The last frame is held ``GIF_HOLD_MS``."""
     from PIL import GifImagePlugin, Image
 
+    from ..engine.runfolder import atomic_file
+
     step = max(20, round(1000 / fps))
     prev = None        # the previous frame's RGB, to find what changed
     pending = None     # [image, offset, duration, own palette]: written when the next comes
-    with _partial(path) as tmp, open(tmp, "wb") as fp:
+    with atomic_file(path, keep_suffix=True) as tmp, open(tmp, "wb") as fp:
         for i, rgb in enumerate(frames, 1):
             im = Image.fromarray(rgb).quantize(colors=128, method=Image.Quantize.FASTOCTREE)
             if prev is None:
@@ -339,25 +341,6 @@ def _changed_box(a: np.ndarray, b: np.ndarray):
     return int(cols[0]), int(rows[0]), int(cols[-1]) + 1, int(rows[-1]) + 1
 
 
-class _partial:
-    """``with _partial(path) as tmp:`` write ``tmp`` (``NAME.part.SUFFIX`` beside ``path``),
-    renamed onto ``path`` when the block succeeds and removed when it fails: an animation
-    file is complete or absent."""
-
-    def __init__(self, path: Path):
-        self.path = Path(path)
-        self.tmp = self.path.with_name(f"{self.path.stem}.part{self.path.suffix}")
-
-    def __enter__(self) -> Path:
-        return self.tmp
-
-    def __exit__(self, kind, *_) -> None:
-        if kind is None:
-            os.replace(self.tmp, self.path)
-        else:
-            self.tmp.unlink(missing_ok=True)
-
-
 def ffmpeg_exe() -> str:
     """The ffmpeg binary shipped by ``imageio-ffmpeg``; RuntimeError if not installed."""
     try:
@@ -372,8 +355,10 @@ def _write_mp4(frames, path: Path, fps: int, total: int, progress) -> None:
     ffmpeg_exe()
     import imageio_ffmpeg
 
+    from ..engine.runfolder import atomic_file
+
     writer = None
-    with _partial(path) as tmp:
+    with atomic_file(path, keep_suffix=True) as tmp:
         try:
             for i, rgb in enumerate(frames, 1):
                 if writer is None:

@@ -1,5 +1,5 @@
 """A progress bar for the engine's callbacks: the engine reports ``progress(done, total)``
-and never draws; the command line (or a user) renders it with :func:`progress_bar`."""
+and never draws; a caller renders it with :func:`progress_bar`."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from contextlib import contextmanager
 
 @contextmanager
 def progress_bar(label: str, total: int, unit: str = "periods"):
-    """A rich bar on stderr, yielding the ``progress(done, total)`` callback to pass on::
+    """A rich bar on stderr, yielding the ``progress(done, total)`` callback to pass on:
 
         with progress_bar("paper-sim1: 1,000 worlds", 300) as cb:
             swarmhunt.simulate_batch("paper-sim1", range(1000), periods=300, progress=cb)

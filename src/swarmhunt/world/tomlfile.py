@@ -1,10 +1,9 @@
 """Reading swarmhunt's TOML files (scenarios, studies): one loader for both.
 
-:func:`read_toml` reads a file (at most :data:`MAX_FILE_BYTES`), decodes it as UTF-8 and
-parses it; every problem is one line naming the file and what is wrong, raised as the
-caller's error class (``ScenarioError``, ``StudyError``), and a TOML syntax error names the
-line and column (tomllib's message). :func:`parse_toml` parses text already read (a built-in
-file) with the same error.
+:func:`read_text` reads a file (at most :data:`MAX_FILE_BYTES`) and decodes it as UTF-8;
+:func:`parse_toml` parses the text (a file's or a built-in's). Every problem is one line
+naming the file and what is wrong, raised as the caller's error class (``ScenarioError``,
+``StudyError``); a TOML syntax error names the line and column (tomllib's message).
 """
 
 from __future__ import annotations
@@ -56,7 +55,3 @@ def parse_toml(text: str, source: str, error: type = ValueError) -> dict:
     except tomllib.TOMLDecodeError as err:
         raise error(f"{source}: not valid TOML: {err}") from None
 
-
-def read_toml(path: Path, kind: str = "scenario", error: type = ValueError) -> dict:
-    """:func:`read_text` then :func:`parse_toml` of the file ``path`` (its name the source)."""
-    return parse_toml(read_text(path, kind, error), str(path), error)
