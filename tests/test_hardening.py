@@ -351,3 +351,26 @@ def test_unfilled_records_are_written_whole(monkeypatch):
             if name in a:
                 assert np.array_equal(a[name], b[name], equal_nan=True), name
     assert any(len(a["plan"]) < 400 for a in got["poison"][-4:])   # worlds ended apart
+
+
+def test_ctrl_c_while_compiling_stops_the_command(monkeypatch):
+    """A Ctrl-C during `run`'s first compile (simulate keeps a KeyboardInterrupt as a stopped
+    run) ends the command with exit 130 and says so, instead of going on to the real run."""
+    import swarmhunt._cache as cache
+    import swarmhunt.engine.run as run_mod
+    from typer.testing import CliRunner
+
+    from swarmhunt.cli.main import app
+
+    ran = []
+    real = run_mod.simulate
+
+    def interrupted(sc, **kw):
+        ran.append(kw.get("periods"))
+        return real(sc, periods=kw.get("periods"), stop=lambda: "KeyboardInterrupt")
+    monkeypatch.setattr(cache, "missing_kernels", lambda kernel, switches: [switches[0]])
+    monkeypatch.setattr(run_mod, "simulate", interrupted)
+    res = CliRunner().invoke(app, ["run", "paper-sim1", "--no-plots", "--periods", "50"])
+    assert res.exit_code == 130, res.output
+    assert "interrupted while compiling the kernels: nothing was run" in res.output
+    assert ran == [1]                                   # the compile's one period, no run

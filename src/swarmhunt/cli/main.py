@@ -73,7 +73,9 @@ def _compile_if_cold(sc) -> None:
     say_compiling(1, loop.run_batch_serial)
     t0 = time.perf_counter()
     with console.status("compiling the simulation kernels ..."):
-        simulate(sc, periods=1)
+        warm = simulate(sc, periods=1)
+    if warm.metrics.get("stopped_by") == "KeyboardInterrupt":   # (simulate keeps a Ctrl-C)
+        error("interrupted while compiling the kernels: nothing was run", code=130)
     note_compile(loop.run_batch_serial, time.perf_counter() - t0)
 
 
