@@ -148,7 +148,7 @@ def test_finite_under_extreme_inputs(scale):
     s = _sensed(robots, (0.0, 0.0))
     s = _with_obstacle(s, [(scale, -scale + 1e-12), (0.0, 0.0)])
     row = strategies.param_row({"name": "svf-plus", "gap_gain": 1e6, "ring_spacing": 1e-6,
-                                "outer_gap": 1e6, "guard_distance": 1e6,
+                                "outer_gap": 1e6, "guard_margin": 1e6,
                                 "follow_distance": 1e6})[1]
     mem = np.zeros((3, N_MEMORY))
     for k in range(3):
@@ -163,3 +163,62 @@ def test_three_robots_capture_with_an_even_ring():
     r = simulate("sec6-m3", seed=0, strategy="svf-plus", periods=150)
     assert r.metrics["captured"] and r.metrics["capture_period"] < 150
     assert r.metrics["ring_gap_std_deg"] < 5.0 and r.metrics["robot_collisions"] == 0
+
+
+def _gap_std_deg(run, first):
+    """Mean over states ``first``.. of the std (degrees) of the bearing gaps about the prey."""
+    rp, pp = run.arrays["robot_pose"], run.arrays["prey_pose"]
+    out = []
+    for k in range(first, rp.shape[0]):
+        b = np.sort(np.arctan2(rp[k, :, 1] - pp[k, 1], rp[k, :, 0] - pp[k, 0]))
+        out.append(np.degrees(np.diff(np.r_[b, b[0] + 2 * np.pi]).std()))
+    return float(np.mean(out))
+
+
+def test_bearing_spacing_bound_predicts_settling():
+    # docs/svf-plus.md: the ring's bearings follow φ(k+1) = φ(k) - (Γ k_b / 2) L φ(k), so the
+    # gaps settle iff Γ k_b λ_max < 4; for m = 3 (λ_max = 3, Γ = 0.45) k_b < 2.96. Inside the
+    # bound the gaps settle, past it they keep oscillating (the clip at v_m^H bounds them).
+    from swarmhunt.cli.main import strategy_conditions
+    from swarmhunt.world.scenario import load_scenario
+
+    for k_b, settles in ((2.5, True), (3.5, False)):
+        spec = {"name": "svf-plus", "gap_gain": k_b}
+        sc = load_scenario("sec6-m3").with_changes(strategy=spec)
+        row = next(r for r in strategy_conditions(sc) if r.name.startswith("Theorems 2-3"))
+        assert row.holds is settles, (k_b, row)
+        std = _gap_std_deg(simulate("sec6-m3", seed=0, strategy=spec, periods=300,
+                                    stop_on_capture=False), 250)
+        assert (std < 0.2) if settles else (std > 0.4), (k_b, std)
+
+
+def test_guard_ranges_follow_the_period():
+    from swarmhunt.strategies.svf_plus import guard_ranges
+
+    # Table 1: r = 0.25, v_m^H = 0.9; Γ = 0.45 gives the robot range 1.5 L at Δ_g = 0.19
+    robot, static, dynamic = guard_ranges(0.25, 0.9, 0.45, 0.19)
+    assert robot == pytest.approx(1.5) and static == pytest.approx(0.845)
+    assert dynamic == pytest.approx(1.25)
+    assert guard_ranges(0.25, 0.9, 0.6, 0.19)[0] == pytest.approx(1.77)
+
+
+def test_check_prints_svf_plus_conditions():
+    from typer.testing import CliRunner
+
+    from swarmhunt.cli.main import app
+
+    runner = CliRunner()
+    res = runner.invoke(app, ["check", "paper-sim2", "--strategy", "svf-plus"],
+                        env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    for text in ("strategy svf-plus", "Theorem 1 (unchanged)",
+                 "Theorems 2-3 replaced (bearing spacing)", "Section 4.7 replaced",
+                 "N_cap = ⌊2π c_r / d_ring⌋ = 31", "guard (new)", "d_g = 1.77",
+                 "Section 4.6 obstacle cross (d_f for f_dis)"):
+        assert text in res.output, text
+    # a broken assumption fails --strict: k_b past the bound, the guard off
+    res = runner.invoke(app, ["check", "sec6-m3", "--strict", "--strategy",
+                              "svf-plus:gap_gain=3.5,guard=0"], env={"COLUMNS": "200"})
+    assert res.exit_code == 1 and "no guard" in res.output
+    res = runner.invoke(app, ["check", "sec6-m3", "--strategy", "nope"])
+    assert res.exit_code == 2 and "nope" in res.output

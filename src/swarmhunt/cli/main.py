@@ -79,6 +79,19 @@ def _compile_if_cold(sc) -> None:
     note_compile(loop.run_batch_serial, time.perf_counter() - t0)
 
 
+def strategy_conditions(sc, mu=None):
+    """The stability conditions `check` prints for the scenario's strategy: the paper's for
+    svf (:func:`swarmhunt.model.stability.scenario_conditions`), the strategy's own
+    (``conditions`` in its module, the registry's ``Entry.conditions``) for another, or None
+    when it states none."""
+    from .. import strategies
+    from ..model.stability import scenario_conditions
+
+    name = sc.strategy.get("name", "svf")
+    own = None if name == "svf" else strategies.entry(name).conditions
+    return scenario_conditions(sc, mu, own)
+
+
 def stability_lines(sc, scenario: str, mu=None, before=None):
     """The run's warning on the paper's stability conditions, from the rows of
     :func:`swarmhunt.model.stability.scenario_conditions` (what `check` prints) that fail.
@@ -88,17 +101,22 @@ def stability_lines(sc, scenario: str, mu=None, before=None):
     measured from the run (Theorem 2, the upper end of Eq (26)); the two lines together name
     what `check` fails. For a strategy other than SVF, a note (before the run only) that the
     conditions do not apply. Returns (line or None, the failed names)."""
-    from ..model.stability import not_applicable, scenario_conditions
+    from ..model.stability import not_applicable
 
-    rows = scenario_conditions(sc, mu)
+    rows = strategy_conditions(sc, mu)
     if rows is None:
         return (f"note: {escape(not_applicable(sc))}" if before is None else None), []
     failed = [r.name for r in rows if r.holds is False]
     new = [n for n in failed if n not in (before or [])]
     if not new:
         return None, failed
-    see = f": see `swarmhunt check {escape(scenario)}`"
+    name = sc.strategy.get("name", "svf")
+    see = (f": see `swarmhunt check {escape(scenario)}"
+           + ("" if name == "svf" else f" --strategy {escape(name)}") + "`")
     names = escape(", ".join(new))
+    if before is None and name != "svf":
+        return (f"[yellow]warning:[/] {names} not met at Γ = {sc.control_period:g} "
+                f"({escape(name)}'s sufficient conditions; the run goes on){see}"), failed
     if before is None:
         return (f"[yellow]warning:[/] {names} not met at Γ = {sc.control_period:g} (the "
                 f"paper's sufficient conditions; the run goes on and may still succeed; "
@@ -398,25 +416,32 @@ def check(
     safety: Optional[str] = typer.Option(
         None, "--safety", help="check with this safety stage (KIND:param=value,...): its "
                                "guarantee's assumptions are listed too (docs/safety.md)"),
+    strategy: Optional[str] = typer.Option(
+        None, "--strategy", help="check this strategy (NAME or NAME:param=value,...) instead "
+                                 "of the scenario's: its own conditions, where it states them"),
 ):
     """The paper's stability conditions (Sec 4) for a scenario, one row each.
 
     Theorem 2's μ is measured from one run of the scenario (stopping at capture). The
-    conditions are SVF's: for a scenario whose strategy is another, check says they do not
-    apply. With --sweep, also runs the grid of Γ and c_1 and draws capture period against Γ
-    with the bounds.
+    conditions are SVF's; a strategy that states its own (svf-plus: docs/svf-plus.md) gets
+    those, and for any other check says the paper's do not apply. With --sweep, also runs the
+    grid of Γ and c_1 and draws capture period against Γ with the bounds.
     """
     from ..world.scenario import ScenarioError
-    from ..model.stability import not_applicable, scenario_conditions
+    from ..model.stability import not_applicable
 
     sc = _load(scenario)
-    if safety is not None:
-        from .safety import parse_safety
+    try:
+        if strategy is not None:
+            from .strategies import parse_strategy
 
-        try:
+            sc = sc.with_changes(strategy=parse_strategy(strategy))
+        if safety is not None:
+            from .safety import parse_safety
+
             sc = sc.with_changes(safety=parse_safety(safety))
-        except (ScenarioError, ValueError) as e:
-            error(e)
+    except (ScenarioError, ValueError) as e:
+        error(e)
     base_seed = seed if seed is not None else sc.seed
     grid = None
     if sweep:                                   # bad grid options fail before anything runs
@@ -428,11 +453,15 @@ def check(
             sweep_points(sc, *grid, periods)
         except (GridError, ScenarioError) as e:
             error(e)
-    if scenario_conditions(sc) is None:         # another strategy: SVF's theorems do not apply
-        console.print(not_applicable(sc), highlight=False, markup=False)
-        rows = []
-    else:
+    if sc.strategy.get("name", "svf") == "svf":
         rows = _check_table(sc, base_seed, periods)
+    else:
+        rows = strategy_conditions(sc)
+        if rows is None:                        # another strategy: SVF's theorems do not apply
+            console.print(not_applicable(sc), highlight=False, markup=False)
+            rows = []
+        else:
+            _print_conditions(sc, rows)
     from ..safety import assumptions
     from .safety import assumption_table
 
@@ -444,6 +473,18 @@ def check(
         _sweep(sc, grid, periods, out)
     if strict and any(r.holds is False for r in rows):
         raise typer.Exit(1)
+
+
+def _print_conditions(sc, rows) -> None:
+    """check's table: one row per condition, holds in green/red."""
+    name = sc.strategy.get("name", "svf")
+    title = f"{sc.name}: Γ = {sc.control_period}, m = {len(sc.robots)}"
+    table = Table("condition", "bound", "value", "holds", "what it means here",
+                  title=escape(title + ("" if name == "svf" else f", strategy {name}")))
+    for r in rows:
+        mark = {True: "[green]yes[/]", False: "[red]no[/]", None: "n/a"}[r.holds]
+        table.add_row(escape(r.name), escape(r.bound), escape(r.value), mark, escape(r.meaning))
+    console.print(table)
 
 
 def _check_table(sc, base_seed, periods):
@@ -461,12 +502,7 @@ def _check_table(sc, base_seed, periods):
             error(e)
         mu = mu_from_run(measured)
     rows = scenario_conditions(sc, mu.mu)
-    table = Table("condition", "bound", "value", "holds", "what it means here",
-                  title=escape(f"{sc.name}: Γ = {sc.control_period}, m = {len(sc.robots)}"))
-    for r in rows:
-        mark = {True: "[green]yes[/]", False: "[red]no[/]", None: "n/a"}[r.holds]
-        table.add_row(escape(r.name), escape(r.bound), escape(r.value), mark, escape(r.meaning))
-    console.print(table)
+    _print_conditions(sc, rows)
     mm = measured.metrics
     how = (f"captured at period {mm['capture_period']}" if mm["captured"]
            else "not captured")

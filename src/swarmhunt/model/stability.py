@@ -669,24 +669,31 @@ def conditions(params, control_period: float, n_robots: int, obstacle_speeds=(),
     return rows
 
 
-def scenario_conditions(scenario, mu: float | None = None) -> list[Condition] | None:
+def scenario_conditions(scenario, mu: float | None = None,
+                        own=None) -> list[Condition] | None:
     """:func:`conditions` for a resolved scenario (a ``swarmhunt.Scenario``): its parameters,
     Γ, robot count, and the maximum boundary speeds of its dynamic obstacles (k' = 3) by
     name. The one source of `swarmhunt check`'s table and of the line `swarmhunt run` prints
     about it. mu: Theorem 2's μ (:func:`mu_from_run` of a run of the scenario), or None.
 
-    Returns None when the scenario's strategy is not SVF: Sections 4.1-4.7 analyse SVF's
-    decision (eqs (2)-(16)), so none of these conditions applies to another strategy (see
-    :func:`not_applicable`).
+    For a strategy other than SVF, Sections 4.1-4.7 do not apply (they analyse SVF's
+    decision, eqs (2)-(16)): ``own`` is then that strategy's own conditions function (the
+    registry's ``Entry.conditions``, called with the scenario's parameters, Γ, m, the
+    strategy's resolved parameters and the moving obstacles), and None is returned when it
+    has none (see :func:`not_applicable`).
     """
-    if scenario.strategy.get("name", "svf") != "svf":
+    name = scenario.strategy.get("name", "svf")
+    if name != "svf" and own is None:
         return None
     obs = scenario.obstacle_set()
     moving = [i for i, k in enumerate(obs.kind) if k == 3]       # dynamic obstacles (k' = 3)
     top = obs.max_boundary_speed() if moving else []
+    speeds, names = [float(top[i]) for i in moving], [obs.names[i] for i in moving]
+    if name != "svf":
+        return own(scenario.model_params, scenario.control_period, len(scenario.robots),
+                   scenario.strategy, speeds, names)
     return conditions(scenario.model_params, scenario.control_period, len(scenario.robots),
-                      obstacle_speeds=[float(top[i]) for i in moving],
-                      obstacle_names=[obs.names[i] for i in moving], mu=mu)
+                      obstacle_speeds=speeds, obstacle_names=names, mu=mu)
 
 
 def not_applicable(scenario) -> str:

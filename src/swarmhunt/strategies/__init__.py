@@ -51,6 +51,10 @@ class Entry:
     # period, docs/performance.md)
     digest: str = ""
     scalar: object = None
+    # optional: the strategy's own stability conditions (what `swarmhunt check` prints),
+    # conditions(params, control_period, n_robots, values, obstacle_speeds, obstacle_names)
+    # -> list of model.stability.Condition; None: it states none (svf's are the paper's)
+    conditions: object = None
 
 
 @lru_cache(maxsize=None)
@@ -60,7 +64,8 @@ def _builtin() -> tuple[Entry, ...]:
         mod = import_module(f".{mod_name}", __name__)
         out.append(Entry(dataclasses.replace(mod.INFO, sid=sid), mod.decide,
                          where=f"swarmhunt.strategies.{mod_name} (built-in)",
-                         scalar=getattr(mod, "decide_scalar", None)))
+                         scalar=getattr(mod, "decide_scalar", None),
+                         conditions=getattr(mod, "conditions", None)))
     return tuple(out)
 
 
@@ -77,7 +82,7 @@ def entries() -> tuple[Entry, ...]:
     return _builtin() + tuple(_PLUGINS.values())
 
 
-def register(info, decide=None, *, module=None):
+def register(info, decide=None, *, module=None, conditions=None):
     """Add a plug-in strategy to the registry, after the built-ins: ``info`` a
     :class:`~.base.StrategyInfo`, ``decide`` its compiled ``decide(j, s, S, mem)``. As a
     decorator: ``@register(INFO)`` above ``@njit def decide(...)``. Returns the decide.
@@ -89,19 +94,19 @@ def register(info, decide=None, *, module=None):
     the module being loaded by a ``FILE:NAME`` / ``module:NAME`` reference, else none (the
     strategy then exists in this process only)."""
     if decide is None:
-        return lambda fn: register(info, fn, module=module)
-    _add(info, decide, module)
+        return lambda fn: register(info, fn, module=module, conditions=conditions)
+    _add(info, decide, module, conditions)
     return decide
 
 
-def _add(info, decide, module=None) -> Entry:
+def _add(info, decide, module=None, conditions=None) -> Entry:
     if module is None and _LOADING:
         module = _LOADING[-1]
     where = plugins.where_defined(decide, module)
     plugins.check(info, decide, where)
     dig = plugins.digest(info.name, decide)
     entry = Entry(dataclasses.replace(info, sid=plugins.sid_of(dig)), decide, where,
-                  str(module) if module is not None else None, dig)
+                  str(module) if module is not None else None, dig, conditions=conditions)
     for e in _builtin():
         if e.info.name == info.name:
             raise plugins.PluginError(f"strategy name {info.name!r} is defined twice: in "
@@ -139,7 +144,8 @@ def _register_module(mod, location, name: str, where: str) -> Entry:
                 "compiled decide(j, s, S, mem), or call swarmhunt.strategies.register(INFO, "
                 "decide)")
         if info is not None and getattr(info, "name", None) == name:
-            return _add(info, getattr(mod, "decide", None), location)
+            return _add(info, getattr(mod, "decide", None), location,
+                        getattr(mod, "conditions", None))
         have = sorted(found) or [getattr(info, "name", repr(info))]
         raise plugins.PluginError(f"{where}: defines strategy {', '.join(map(repr, have))}, "
                                   f"not {name!r}")

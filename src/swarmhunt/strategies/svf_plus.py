@@ -48,9 +48,10 @@ from ..model.forces import phi
 from ..model.params import (
     P_APPROACH_BOOST, P_APPROACH_PERIODS, P_ATTRACTION_GAIN, P_AVOID_DISTANCE_ROBOT,
     P_DISTANCE_CLAMP, P_FOLLOWING_MAX_TILT, P_FOLLOWING_TILT_GAIN,
-    P_HUNTING_RADIUS, P_PHI_ZERO_TOLERANCE, P_ROBOT_MAX_SPEED, P_ROBOT_SENSING_RADIUS,
+    P_GAMMA, P_HUNTING_RADIUS, P_PHI_ZERO_TOLERANCE, P_ROBOT_MAX_SPEED, P_ROBOT_RADIUS,
+    P_ROBOT_SENSING_RADIUS,
 )
-from ..model.sensing import KIND_ROBOT, object_kind
+from ..model.sensing import KIND_DYNAMIC, KIND_ROBOT, object_kind
 from ..model.svf import T_SIGA, T_SIGB, neighbour_force, target_frame
 from .base import BIG, SMALL, StrategyInfo, StrategyParam
 from .common import active, nearest_point, present, saturate
@@ -89,11 +90,11 @@ INFO = StrategyInfo(
         StrategyParam("guard", "G", "-", 1, 0, 1,
                       "mechanism 4: never close in on a robot or boundary point within d_g",
                       kind=int, why=_SWITCH),
-        StrategyParam("guard_distance", "d_g", "L", 1.5, SMALL, BIG,
-                      "guard range; contact-free needs d_g > 2 r + 2 v_m^H Γ (1.31 L at "
-                      "Table 1, Γ = 0.45 T): two robots closing for one period"),
+        StrategyParam("guard_margin", "Δ_g", "L", 0.19, SMALL, BIG,
+                      "guard range d_g = 2 r + 2 v_m^H Γ + Δ_g: beyond two robots closing "
+                      "head-on for one period (d_g = 1.5 L at Table 1, Γ = 0.45 T)"),
     ))
-S_B, S_Q, S_T, S_GAIN, S_SPACING, S_OUTER, S_DF, S_G, S_DG = range(9)
+S_B, S_Q, S_T, S_GAIN, S_SPACING, S_OUTER, S_DF, S_G, S_DG = range(9)  # S_DG: Δ_g
 M_FOLLOW, M_SIDE, M_OBS = 0, 1, 2       # memory columns
 
 
@@ -189,16 +190,28 @@ def _keep_off(vx, vy, xj, yj, ox, oy, d_g, zmin, v_m):
 
 
 @njit(cache=True)
-def keep_clear(j, vx, vy, s, d_g, zmin, v_m):
+def guard_ranges(r, v_m, gamma, margin):
+    """Mechanism 4's ranges (L), each the distance the two bodies can close in one period Γ
+    plus their radii plus Δ_g: a robot 2r + 2 v_m^H Γ + Δ_g (both move at up to v_m^H), a
+    static boundary point r + v_m^H Γ + Δ_g (only the robot moves), a dynamic one
+    r + 2 v_m^H Γ + Δ_g (its boundary taken no faster than v_m^H: Sec 4.6 asks less)."""
+    return (2.0 * r + 2.0 * v_m * gamma + margin, r + v_m * gamma + margin,
+            r + 2.0 * v_m * gamma + margin)
+
+
+@njit(cache=True)
+def keep_clear(j, vx, vy, s, ranges, zmin, v_m):
     """Mechanism 4: :func:`_keep_off` every robot still there (stopped and disabled ones
-    too: they are obstacles now) and every boundary point within d_g of robot j, then
-    saturate at v_m^H."""
+    too: they are obstacles now) and every boundary point within its range of
+    :func:`guard_ranges` of robot j, then saturate at v_m^H."""
     pose = s.pose
     xj, yj = pose[j, 0], pose[j, 1]
+    d_robot, d_static, d_dynamic = ranges
     for i in range(pose.shape[0]):
         if i != j and present(s.status, i):
-            vx, vy = _keep_off(vx, vy, xj, yj, pose[i, 0], pose[i, 1], d_g, zmin, v_m)
+            vx, vy = _keep_off(vx, vy, xj, yj, pose[i, 0], pose[i, 1], d_robot, zmin, v_m)
     for q in range(s.pts.shape[0]):
+        d_g = d_dynamic if s.pts_kind[q] == KIND_DYNAMIC else d_static
         vx, vy = _keep_off(vx, vy, xj, yj, s.pts[q, 0], s.pts[q, 1], d_g, zmin, v_m)
     return saturate(vx, vy, v_m)
 
@@ -277,7 +290,115 @@ def decide(j, s, S, mem):
             elif d_o < 0.5 * d_f and inward > 0.0:
                 vx, vy = vx + inward * nx, vy + inward * ny    # slide, never push in
     if S[S_G] != 0.0:
-        vx, vy = keep_clear(j, vx, vy, s, S[S_DG], zmin, v_m)
+        vx, vy = keep_clear(j, vx, vy, s, guard_ranges(P[P_ROBOT_RADIUS], v_m, P[P_GAMMA],
+                                                       S[S_DG]), zmin, v_m)
     if not (math.isfinite(vx) and math.isfinite(vy)):      # a backstop: never in range
         return 0.0, 0.0, 0
     return vx, vy, entered
+
+
+def conditions(params, control_period, n_robots, values, obstacle_speeds=(), obstacle_names=()):
+    """svf-plus's stability conditions (docs/svf-plus.md, "Stability conditions"), one
+    :class:`~swarmhunt.model.stability.Condition` each: which of the paper's Sec 4 conditions
+    still hold for it and the ones that replace them. What `swarmhunt check --strategy
+    svf-plus` prints.
+
+    params: a ``swarmhunt.params.Params`` (Tables 1-2). control_period: Γ, T, > 0.
+    n_robots: m, >= 1. values: the strategy's resolved parameters (``strategies.resolve``).
+    obstacle_speeds / obstacle_names: the moving obstacles' top boundary speeds (L/T) and names.
+    """
+    from ..model import stability as st
+
+    p, g, m = params, float(control_period), int(n_robots)
+    if not (math.isfinite(g) and g > 0.0):
+        raise ValueError(f"control_period (Γ) = {control_period!r}: must be a finite number > 0")
+
+    def f(x):
+        return f"{x:.4g}"
+
+    rows = []
+    ub = st.theorem1_upper_bound(p.attraction_gain)
+    ok = st.theorem1_holds(g, p.attraction_gain)
+    rows.append(st.Condition(
+        "Theorem 1 (unchanged)", f"0 < c_1 Γ < 2 (Γ < {ub:.3f})",
+        f"c_1 Γ = {f(p.attraction_gain * g)}", ok,
+        "the radial channel is eq (2) about R_j (f_gap and eq 9 act sideways only): the "
+        "distance to the ring settles" if ok else
+        "the distance to the ring overshoots and does not settle"))
+    n_cap = max(int(TWO_PI * p.hunting_radius / values["ring_spacing"]), 1)
+    n = min(m, n_cap) if values["outer_ring"] else m
+    if not values["bearing_spacing"]:
+        rows.append(st.Condition(
+            "Theorems 2-3 (as SVF's)", "0 < Γ d_1 μ < 2", "bearing_spacing = 0", None,
+            "with B off, eq 9 spaces the ring as in SVF; μ is SVF's, not checked here"))
+    else:
+        lam = max(2.0 - 2.0 * math.cos(TWO_PI * k / n) for k in range(n)) if n > 1 else 0.0
+        x = g * values["gap_gain"] * lam
+        ok = 0.0 < x < 4.0 or n == 1
+        rows.append(st.Condition(
+            "Theorems 2-3 replaced (bearing spacing)",
+            f"0 < Γ k_b λ_max < 4 (λ_max = {f(lam)} for the {n} robots on the inner ring; "
+            "Γ k_b < 1 is enough for every n)",
+            f"Γ k_b = {f(g * values['gap_gain'])}", ok,
+            "the bearing gaps on the ring settle evenly" if ok else
+            "the bearing gaps may oscillate: lower k_b or Γ"))
+    if not p.robot_max_speed > p.prey_walk_speed:
+        rows.append(st.Condition(
+            "Theorem 4 (unchanged)", "needs v_m^H > v_o^T",
+            f"v_m^H = {f(p.robot_max_speed)}, v_o^T = {f(p.prey_walk_speed)}", False,
+            "the robots are no faster than the walking prey"))
+    else:
+        tt = st.theorem4(p.robot_max_turn_rate, p.robot_max_turn_accel, p.robot_max_speed,
+                         p.robot_max_accel, p.prey_walk_speed)
+        rows.append(st.Condition(
+            "Theorem 4 (unchanged)", f"Γ > max(t_mit, t_mahv) = {tt.lower_limit:.3f}",
+            f"Γ = {f(g)}", g > tt.lower_limit,
+            "a property of the period motion and the prey, not of the law"))
+    d_f = values["follow_distance"]
+    sl = st.obstacle_speed_limit(g, p.robot_max_turn_rate, p.robot_max_turn_accel,
+                                 p.robot_max_speed, p.robot_max_accel, d_f)
+    if not values["tangent_follow"]:
+        rows.append(st.Condition(
+            "Section 4.6", "tangent_follow = 0", "-", None,
+            "no barrier following: nothing bounds a moving obstacle's speed"))
+    elif not obstacle_speeds:
+        rows.append(st.Condition(
+            "Section 4.6 (d_f for f_dis)", f"v_m^U = {f(sl.v_max)} with d_f = {f(d_f)}", "-",
+            None, f"a robot following a moving boundary is safe if it moves no faster than "
+                  f"{f(sl.v_max)}"))
+    names = list(obstacle_names) or [str(i) for i in range(1, len(obstacle_speeds) + 1)]
+    for name, s in zip(names, obstacle_speeds):
+        ok = s <= sl.v_max
+        rows.append(st.Condition(
+            f"Section 4.6 obstacle {name} (d_f for f_dis)", f"speed ≤ v_m^U = {f(sl.v_max)}",
+            f"speed = {f(s)}", ok, "slow enough to follow safely" if ok else
+            "faster than v_m^U: a robot following it may be caught"))
+    if m <= n_cap:
+        ok, how = True, f"all {m} fit the inner ring: the paper's capture test"
+    elif values["outer_ring"]:
+        ok, how = True, (f"{m - n_cap} wait on c_r + Δ_out: capture is judged by enclosure "
+                         "(docs/svf-plus.md)")
+    else:
+        ok, how = False, "more robots than the ring holds and outer_ring = 0: they crowd it"
+    rows.append(st.Condition(
+        "Section 4.7 replaced (ring capacity)",
+        f"N_cap = ⌊2π c_r / d_ring⌋ = {n_cap} ≥ 3 for an enclosure", f"m = {m}",
+        ok and n_cap >= 3, how if n_cap >= 3 else "d_ring > 2π c_r / 3: fewer than 3 fit"))
+    d_g = guard_ranges(p.robot_radius, p.robot_max_speed, g, values["guard_margin"])[0]
+    if not values["guard"]:
+        rows.append(st.Condition(
+            "guard (new)", "guard = 1", "guard = 0", False,
+            "no guard: nothing in the law keeps robots from contact"))
+    else:
+        rows.append(st.Condition(
+            "guard (new)", "d_g = 2r + 2 v_m^H Γ + Δ_g, Δ_g > 0",
+            f"d_g = {f(d_g)} (Δ_g = {f(values['guard_margin'])})", True,
+            "two robots closing head-on for one period are seen before they touch (one "
+            "neighbour at a time: see docs/svf-plus.md for what this does not cover)"))
+        ok = values["ring_spacing"] >= d_g
+        rows.append(st.Condition(
+            "guard silent on the ring (new)", "d_ring ≥ d_g",
+            f"d_ring = {f(values['ring_spacing'])}", ok,
+            "ring neighbours stay outside the guard" if ok else
+            "the guard pushes settled ring neighbours apart: the ring may not settle"))
+    return rows
