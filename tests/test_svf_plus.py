@@ -57,8 +57,8 @@ def test_registered_with_switches_and_finite_ranges():
         assert full[p] == 1
         with pytest.raises(ValueError, match=f"strategy.{p} = 2"):
             strategies.resolve({"name": "svf-plus", p: 2})
-    with pytest.raises(ValueError, match="strategy.gap_gain"):
-        strategies.resolve({"name": "svf-plus", "gap_gain": math.inf})
+    with pytest.raises(ValueError, match="strategy.gap_rate"):
+        strategies.resolve({"name": "svf-plus", "gap_rate": math.inf})
 
 
 def test_alone_on_the_circle_holds_still():
@@ -147,7 +147,7 @@ def test_finite_under_extreme_inputs(scale):
     robots = [(scale, -scale, 0.0), (scale, -scale, 0.0), (-scale, 2 * scale, 1.0)]
     s = _sensed(robots, (0.0, 0.0))
     s = _with_obstacle(s, [(scale, -scale + 1e-12), (0.0, 0.0)])
-    row = strategies.param_row({"name": "svf-plus", "gap_gain": 1e6, "ring_spacing": 1e-6,
+    row = strategies.param_row({"name": "svf-plus", "gap_rate": 1e6, "ring_spacing": 1e-6,
                                 "outer_gap": 1e6, "guard_margin": 1e6,
                                 "follow_distance": 1e6})[1]
     mem = np.zeros((3, N_MEMORY))
@@ -176,14 +176,14 @@ def _gap_std_deg(run, first):
 
 
 def test_bearing_spacing_bound_predicts_settling():
-    # docs/svf-plus.md: the ring's bearings follow φ(k+1) = φ(k) - (Γ k_b / 2) L φ(k), so the
-    # gaps settle iff Γ k_b λ_max < 4; for m = 3 (λ_max = 3, Γ = 0.45) k_b < 2.96. Inside the
-    # bound the gaps settle, past it they keep oscillating (the clip at v_m^H bounds them).
+    # docs/svf-plus.md: the ring's bearings follow φ(k+1) = φ(k) - (κ_b / 2) L φ(k), so the
+    # gaps settle iff κ_b λ_max < 4; for m = 3 (λ_max = 3) κ_b < 4/3. Inside the bound the
+    # gaps settle, past it they keep oscillating (the clip at v_m^H bounds them).
     from swarmhunt.cli.main import strategy_conditions
     from swarmhunt.world.scenario import load_scenario
 
-    for k_b, settles in ((2.5, True), (3.5, False)):
-        spec = {"name": "svf-plus", "gap_gain": k_b}
+    for k_b, settles in ((1.1, True), (1.6, False)):
+        spec = {"name": "svf-plus", "gap_rate": k_b}
         sc = load_scenario("sec6-m3").with_changes(strategy=spec)
         row = next(r for r in strategy_conditions(sc) if r.name.startswith("Theorems 2-3"))
         assert row.holds is settles, (k_b, row)
@@ -218,7 +218,32 @@ def test_check_prints_svf_plus_conditions():
         assert text in res.output, text
     # a broken assumption fails --strict: k_b past the bound, the guard off
     res = runner.invoke(app, ["check", "sec6-m3", "--strict", "--strategy",
-                              "svf-plus:gap_gain=3.5,guard=0"], env={"COLUMNS": "200"})
+                              "svf-plus:gap_rate=1.6,guard=0"], env={"COLUMNS": "200"})
     assert res.exit_code == 1 and "no guard" in res.output
     res = runner.invoke(app, ["check", "sec6-m3", "--strategy", "nope"])
     assert res.exit_code == 2 and "nope" in res.output
+
+
+def test_dead_reckoning_moves_a_held_estimate():
+    from swarmhunt.strategies.svf_plus import M_STALE, dead_reckon
+
+    mem = np.zeros((1, N_MEMORY))
+    # a reading with a velocity is kept as it is, and stored
+    assert dead_reckon(0, 1.0, 2.0, 0.2, -0.1, 5, 0.5, mem) == (1.0, 2.0, 0.2, -0.1)
+    # the same estimate and no v_h: no new reading; the estimate moves on by v_h Γ a period
+    assert dead_reckon(0, 1.0, 2.0, 0.0, 0.0, 6, 0.5, mem) == pytest.approx((1.1, 1.95, 0.2, -0.1))
+    assert dead_reckon(0, 1.0, 2.0, 0.0, 0.0, 7, 0.5, mem) == pytest.approx((1.2, 1.9, 0.2, -0.1))
+    assert mem[0, M_STALE] == 2
+    # a new reading resets it
+    assert dead_reckon(0, 1.3, 2.0, 0.0, 0.0, 8, 0.5, mem) == (1.3, 2.0, 0.0, 0.0)
+    assert mem[0, M_STALE] == 0
+
+
+def test_dead_reckoning_carries_the_hunt_through_dropouts():
+    # docs/svf-plus.md, robustness: with a third of the readings dropped, the held estimate
+    # lags the prey by v Γ a dropped period and no robot stays within ε_1 of c_r
+    drop = [{"kind": "sensing_dropout", "p": 0.3}]
+    on = simulate("paper-sim1", seed=0, strategy="svf-plus", faults=drop)
+    off = simulate("paper-sim1", seed=0, strategy={"name": "svf-plus", "dead_reckoning": 0},
+                   faults=drop)
+    assert on.metrics["captured"] and not off.metrics["captured"]

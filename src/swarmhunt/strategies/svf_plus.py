@@ -1,4 +1,4 @@
-"""``svf-plus``: SVF (the paper's eqs 2-4, 9, 14) with four named mechanisms beyond the paper,
+"""``svf-plus``: SVF (the paper's eqs 2-4, 9, 14) with five named mechanisms beyond the paper,
 each with an on/off switch (docs/svf-plus.md: the law equation by equation, the sources, the
 ablation). SVF itself (strategies/svf.py, model/svf.py) is unchanged.
 
@@ -9,9 +9,9 @@ the counter-clockwise tangent of the circle about the target through h_j. The la
     f_t  = c_1 (‖p_j1‖ - R_j) + c_2 [n_c < l]                           (eq 2, radius R_j)
     f_x  = clip(f_gap, ±v_m^H) + Σ_{objects o of the two nearest} f_o(‖p_oj‖) φ(σ_o)  (eq 9)
 
-and the four mechanisms change it so:
+and the five mechanisms change it so:
 
-1. ``bearing_spacing`` (B): f_gap = k_b R_j (g⁺ - g⁻) / 2, the gaps (rad) to the angular
+1. ``bearing_spacing`` (B): f_gap = (κ_b / Γ) R_j (g⁺ - g⁻) / 2, the gaps (rad) to the angular
    neighbours ahead (counter-clockwise) and behind about the target among the sensed robots
    of the same ring (encirclement's rule, Hafez et al.; the bearing form of cyclic pursuit);
    eq 9 then counts a robot neighbour only closer than the guard distance a_dis^1 (Table 2),
@@ -32,11 +32,18 @@ and the four mechanisms change it so:
    following at all (eq 9's obstacle repulsion only).
    Robots are never barriers here (SVF's Fig 3 treats a close pair of robots as one, which
    is what caps SVF's ring at ~19 robots).
-4. ``guard`` (G): for every robot still there and every boundary point within d_g, the
-   component of the velocity toward it is removed and a push away, growing to v_m^H at
-   contact, is added. Off: nothing keeps robots apart but eq 9 (sideways only).
+4. ``guard`` (G): for every robot still there within 2r + 2 v_m^H Γ + Δ_g, every static
+   boundary point within r + v_m^H Γ + Δ_g and every moving one within r + 2 v_m^H Γ + Δ_g
+   (what each can close in one period, :func:`guard_ranges`), the component of the velocity
+   toward it is removed and a push away, growing to v_m^H at contact, is added. Off: nothing
+   keeps robots apart but eq 9 (sideways only).
+5. ``dead_reckoning`` (D): a period with no new target reading (the engine hands the held
+   estimate and no v_h: a sensing dropout, or the target out of range) moves the estimate on
+   by the last perceived v_h Γ per such period and keeps that v_h (:func:`dead_reckon`).
+   Off: the held estimate as it is and v_h = 0, as for every strategy.
 
-The total is saturated at v_m^H. Memory columns: follow flag, side, obstacle id + 1.
+The total is saturated at v_m^H. Memory columns (``M_*``): follow flag, side, obstacle id + 1,
+the last target reading and v_h, and the periods since it.
 """
 
 import math
@@ -67,7 +74,8 @@ INFO = StrategyInfo(
     senses="as SVF (target position, perceived v_h, its two nearest objects within s_r^H "
            "and their kinds) plus: the bearings about the target and distances to the target "
            "of the robots within s_r^H (encirclement's class: angular neighbours and the "
-           "ring rank), and its nearest obstacle boundary point within 1.5 d_f",
+           "ring rank), its nearest obstacle boundary point within 1.5 d_f, and every "
+           "robot and boundary point within the guard's ranges (at most 2r + 2 v_m^H Γ + Δ_g)",
     params=(
         StrategyParam("bearing_spacing", "B", "-", 1, 0, 1,
                       "mechanism 1: tangential spacing by bearing gaps", kind=int,
@@ -78,8 +86,9 @@ INFO = StrategyInfo(
         StrategyParam("tangent_follow", "T", "-", 1, 0, 1,
                       "mechanism 3: tangent-bug following of obstacles (robots never barriers)",
                       kind=int, why=_SWITCH),
-        StrategyParam("gap_gain", "k_b", "1/T", 1.0, 0.0, BIG,
-                      "f_gap = k_b R_j (g⁺ - g⁻) / 2 (L/T), clipped to ±v_m^H"),
+        StrategyParam("gap_rate", "κ_b", "-", 0.8, 0.0, BIG,
+                      "bearing correction per period: f_gap = (κ_b / Γ) R_j (g⁺ - g⁻) / 2 "
+                      "(L/T), clipped to ±v_m^H; the gaps settle for κ_b < 1 with any m"),
         StrategyParam("ring_spacing", "d_ring", "L", 1.8, SMALL, BIG,
                       "smallest spacing on the ring: N_cap = floor(2π c_r / d_ring)"),
         StrategyParam("outer_gap", "Δ_out", "L", 2.5, SMALL, BIG,
@@ -90,12 +99,18 @@ INFO = StrategyInfo(
         StrategyParam("guard", "G", "-", 1, 0, 1,
                       "mechanism 4: never close in on a robot or boundary point within d_g",
                       kind=int, why=_SWITCH),
+        StrategyParam("dead_reckoning", "D", "-", 1, 0, 1,
+                      "mechanism 5: a period with no new target reading (the same estimate, "
+                      "no v_h) moves the estimate by the last perceived v_h Γ", kind=int,
+                      why=_SWITCH),
         StrategyParam("guard_margin", "Δ_g", "L", 0.19, SMALL, BIG,
                       "guard range d_g = 2 r + 2 v_m^H Γ + Δ_g: beyond two robots closing "
                       "head-on for one period (d_g = 1.5 L at Table 1, Γ = 0.45 T)"),
     ))
-S_B, S_Q, S_T, S_GAIN, S_SPACING, S_OUTER, S_DF, S_G, S_DG = range(9)  # S_DG: Δ_g
-M_FOLLOW, M_SIDE, M_OBS = 0, 1, 2       # memory columns
+S_B, S_Q, S_T, S_GAIN, S_SPACING, S_OUTER, S_DF, S_G, S_D, S_DG = range(10)
+# memory columns: following, side, followed obstacle + 1; mechanism 5: the last target
+# reading, the last v_h and the periods since that reading
+M_FOLLOW, M_SIDE, M_OBS, M_TX, M_TY, M_VX, M_VY, M_STALE = range(8)
 
 
 @njit(cache=True)
@@ -190,6 +205,24 @@ def _keep_off(vx, vy, xj, yj, ox, oy, d_g, zmin, v_m):
 
 
 @njit(cache=True)
+def dead_reckon(j, tx, ty, vhx, vhy, k, gamma, mem):
+    """Mechanism 5: (t_1 estimate, v_h) for robot j. A period whose reading equals the last one
+    exactly, with no v_h (a sensing dropout or the target out of range: the engine then
+    hands the held estimate), after a reading that had a velocity, is a period with no new
+    reading: the estimate moves on by the last v_h Γ per such period and v_h is kept. Any new
+    reading is stored in ``mem`` and used as it is."""
+    stale = (k > 0 and tx == mem[j, M_TX] and ty == mem[j, M_TY] and vhx == 0.0
+             and vhy == 0.0 and (mem[j, M_VX] != 0.0 or mem[j, M_VY] != 0.0))
+    if not stale:
+        mem[j, M_TX], mem[j, M_TY], mem[j, M_VX], mem[j, M_VY] = tx, ty, vhx, vhy
+        mem[j, M_STALE] = 0.0
+        return tx, ty, vhx, vhy
+    mem[j, M_STALE] += 1.0
+    n = mem[j, M_STALE] * gamma
+    return tx + n * mem[j, M_VX], ty + n * mem[j, M_VY], mem[j, M_VX], mem[j, M_VY]
+
+
+@njit(cache=True)
 def guard_ranges(r, v_m, gamma, margin):
     """Mechanism 4's ranges (L), each the distance the two bodies can close in one period Γ
     plus their radii plus Δ_g: a robot 2r + 2 v_m^H Γ + Δ_g (both move at up to v_m^H), a
@@ -224,6 +257,9 @@ def decide(j, s, S, mem):
     zmin, c_r, v_m = P[P_DISTANCE_CLAMP], P[P_HUNTING_RADIUS], P[P_ROBOT_MAX_SPEED]
     s_r = P[P_ROBOT_SENSING_RADIUS]
     tx, ty = s.tgt[j, 0], s.tgt[j, 1]
+    vhx, vhy = s.vh[j, 0], s.vh[j, 1]
+    if S[S_D] != 0.0:
+        tx, ty, vhx, vhy = dead_reckon(j, tx, ty, vhx, vhy, s.k, P[P_GAMMA], mem)
     xj, yj = pose[j, 0], pose[j, 1]
     yx, yy, d1 = target_frame(xj, yj, pose[j, 2], tx, ty, zmin)
     xx, xy = yy, -yx
@@ -255,10 +291,10 @@ def decide(j, s, S, mem):
     if spacing:
         ga, gb, n = bearing_gaps(j, pose, s.status, tx, ty, s_r, n_cap, tiered)
         if n > 0:
-            g = S[S_GAIN] * radius * (ga - gb) / 2.0
+            g = S[S_GAIN] / P[P_GAMMA] * radius * (ga - gb) / 2.0
             f_x += min(max(g, -v_m), v_m)
-    vx = s.vh[j, 0] + f_t * yx + f_x * xx
-    vy = s.vh[j, 1] + f_t * yy + f_x * xy
+    vx = vhx + f_t * yx + f_x * xx
+    vy = vhy + f_t * yy + f_x * xy
     vx, vy = saturate(vx, vy, v_m)
     entered = 0
     # mechanism 3: tangent following of obstacles
@@ -333,15 +369,15 @@ def conditions(params, control_period, n_robots, values, obstacle_speeds=(), obs
             "with B off, eq 9 spaces the ring as in SVF; μ is SVF's, not checked here"))
     else:
         lam = max(2.0 - 2.0 * math.cos(TWO_PI * k / n) for k in range(n)) if n > 1 else 0.0
-        x = g * values["gap_gain"] * lam
+        x = values["gap_rate"] * lam
         ok = 0.0 < x < 4.0 or n == 1
         rows.append(st.Condition(
             "Theorems 2-3 replaced (bearing spacing)",
-            f"0 < Γ k_b λ_max < 4 (λ_max = {f(lam)} for the {n} robots on the inner ring; "
-            "Γ k_b < 1 is enough for every n)",
-            f"Γ k_b = {f(g * values['gap_gain'])}", ok,
+            f"0 < κ_b λ_max < 4 (λ_max = {f(lam)} for the {n} robots on the inner ring; "
+            "κ_b < 1 is enough for every n)",
+            f"κ_b = {f(values['gap_rate'])}", ok,
             "the bearing gaps on the ring settle evenly" if ok else
-            "the bearing gaps may oscillate: lower k_b or Γ"))
+            "the bearing gaps may oscillate: lower κ_b"))
     if not p.robot_max_speed > p.prey_walk_speed:
         rows.append(st.Condition(
             "Theorem 4 (unchanged)", "needs v_m^H > v_o^T",
