@@ -338,3 +338,32 @@ def test_a_module_registers_two_strategies_with_the_decorator(tmp_path):
     finally:
         reg.unregister("one")
         reg.unregister("two")
+
+
+COND = '''
+
+from swarmhunt.model.stability import Condition
+
+
+def conditions(params, control_period, n_robots, values, obstacle_speeds, obstacle_names):
+    return [Condition("gain bound", "gain < 0.5", f"gain = {values['gain']:g}",
+                      values["gain"] < 0.5, "a made-up bound of the test")]
+'''
+
+
+def test_check_prints_a_plugins_own_conditions(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    path = write_skeleton("cond", tmp_path)
+    path.write_text(path.read_text() + COND)
+    try:
+        run = CliRunner().invoke
+        res = run(app, ["check", "paper-sim1", "--strict", "--strategy", "./cond.py:cond:gain=0.8"])
+        assert res.exit_code == 1 and "gain bound" in _text(res) and "gain = 0.8" in _text(res)
+        res = run(app, ["check", "paper-sim1", "--strict", "--strategy", "./cond.py:cond:gain=0.1"])
+        assert res.exit_code == 0 and "strategy cond" in _text(res)
+        write_skeleton("plain", tmp_path)               # no conditions: the paper's do not apply
+        res = run(app, ["check", "paper-sim1", "--strategy", "./plain.py:plain"])
+        assert res.exit_code == 0 and "do not apply to strategy" in _text(res)
+    finally:
+        reg.unregister("cond")
+        reg.unregister("plain")
