@@ -38,8 +38,8 @@ def episode_row(case, strategy, m):
     """One CSV row: the episode's success by the case's test, and its raw metrics."""
     test = "enclosure" if case in ENCLOSURE_CASES else "capture"
     period = m["enclosure_period"] if test == "enclosure" else m["capture_period"]
-    row = dict(case=case, strategy=strategy, seed=m["seed"], period_limit=m["periods"],
-               success_test=test, success=period is not None, success_period=period)
+    row = {"case": case, "strategy": strategy, "seed": m["seed"], "period_limit": m["periods"],
+           "success_test": test, "success": period is not None, "success_period": period}
     for k in COLUMNS[7:]:
         v = m.get(k)
         row[k] = round(v, 4) if isinstance(v, float) else v
@@ -75,10 +75,10 @@ def read_csv(path):
 def summary_line(case, strategy, rows):
     limit = rows[0]["period_limit"]
     p = np.array([r["success_period"] if r["success"] else limit + 1 for r in rows])
-    fmt = lambda v: f"> {limit}" if v > limit else f"{v:.0f}"   # noqa: E731
+    fmt = lambda v: f"> {limit}" if v > limit else f"{v:.0f}"
     worst = int(np.argmax(p))
     failed = [r["seed"] for r in rows if not r["success"]]
-    mean = lambda k: np.mean([r[k] for r in rows])             # noqa: E731
+    mean = lambda k: np.mean([r[k] for r in rows])
     contact = [r["seed"] for r in rows if r["robot_collisions"] or r["obstacle_collisions"]]
     ok = len(rows) - len(failed)
     shown = ", ".join(map(str, failed)) if len(failed) <= 12 else f"{len(failed)} seeds"

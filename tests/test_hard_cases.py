@@ -1,6 +1,7 @@
 """The hard-cases study (issue 22) and its built-in scenarios: they load strictly, are listed,
 match the numbers their comments design them from, and a few periods of each stay finite."""
 
+import itertools
 import math
 
 import numpy as np
@@ -43,7 +44,7 @@ def _gaps(sc):
     """x-gaps between consecutive wall blocks of hard-narrow."""
     xs = sorted((min(v[0] for v in o.vertices), max(v[0] for v in o.vertices))
                 for o in sc.obstacles)
-    return [round(b[0] - a[1], 3) for a, b in zip(xs, xs[1:])]
+    return [round(b[0] - a[1], 3) for a, b in itertools.pairwise(xs)]
 
 
 def test_designed_numbers():
