@@ -86,7 +86,7 @@ INFO = StrategyInfo(
         StrategyParam("tangent_follow", "T", "-", 1, 0, 1,
                       "mechanism 3: tangent-bug following of obstacles (robots never barriers)",
                       kind=int, why=_SWITCH),
-        StrategyParam("gap_rate", "κ_b", "-", 0.8, 0.0, BIG,
+        StrategyParam("gap_rate", "κ_b", "-", 0.9, 0.0, BIG,
                       "bearing correction per period: f_gap = (κ_b / Γ) R_j (g⁺ - g⁻) / 2 "
                       "(L/T), clipped to ±v_m^H; the gaps settle for κ_b < 1 with any m"),
         StrategyParam("ring_spacing", "d_ring", "L", 1.8, SMALL, BIG,
