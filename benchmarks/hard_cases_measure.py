@@ -111,6 +111,7 @@ def main():
     ap.add_argument("--cases", default=",".join(CASES))
     ap.add_argument("--strategies", default="svf,svf-plus,lp-rule")
     ap.add_argument("--out", default="hard-cases-seeds.csv", help="per-seed CSV")
+    ap.add_argument("--safety", default="none", help="safety stage of every episode (e.g. bvc)")
     ap.add_argument("--from-csv", help="print the summary of a CSV this script wrote; run nothing")
     ap.add_argument("--chunk", type=int, default=25,
                     help="seeds per simulate_batch call (bounds the recorded arrays' memory)")
@@ -128,7 +129,8 @@ def main():
             for i in range(0, len(seeds), a.chunk):
                 part = seeds[i:i + a.chunk]
                 b = simulate_batch(case, part, stop_on_capture=False, record=True,
-                                   strategies=[strategy] * len(part), parallel=False)
+                                   strategies=[strategy] * len(part),
+                                   safety=[a.safety] * len(part), parallel=False)
                 got += [episode_row(case, strategy, m) for m in b.metrics]
             rows += got
             print(f"{case} {strategy}: {time.time() - t0:.0f} s", flush=True)
