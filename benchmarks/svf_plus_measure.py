@@ -18,7 +18,7 @@ from swarmhunt import simulate_batch
 
 CASES = ["paper-sim1", "sec6-collinear", "sec6-m3", "sec6-m4", "paper-sim2",
          "sec6-sim2-static", "sec6-m16", "sec6-m22", "sec6-m28"]
-MECHANISMS = ["bearing_spacing", "outer_ring", "tangent_follow", "guard"]
+MECHANISMS = ["bearing_spacing", "outer_ring", "tangent_follow", "guard", "dead_reckoning"]
 
 
 def row(case, label, ms):

@@ -111,6 +111,7 @@ S_B, S_Q, S_T, S_GAIN, S_SPACING, S_OUTER, S_DF, S_G, S_D, S_DG = range(10)
 # memory columns: following, side, followed obstacle + 1; mechanism 5: the last target
 # reading, the last v_h and the periods since that reading
 M_FOLLOW, M_SIDE, M_OBS, M_TX, M_TY, M_VX, M_VY, M_STALE = range(8)
+GUARD_SWEEPS = 3     # mechanism 4's projection sweeps (keep_clear)
 
 
 @njit(cache=True)
@@ -189,22 +190,6 @@ def blocked(xj, yj, tx, ty, pts, pts_obs, obs, clear):
 
 
 @njit(cache=True)
-def _keep_off(vx, vy, xj, yj, ox, oy, d_g, zmin, v_m):
-    """(vx, vy) less its component toward the object at (ox, oy) when that is within d_g,
-    plus a push away growing linearly to v_m^H at contact: v ← v - min(0, v·n̂) n̂ + ..."""
-    dx, dy = xj - ox, yj - oy
-    d = math.sqrt(dx * dx + dy * dy)
-    if d >= d_g or d < zmin:
-        return vx, vy
-    nx, ny = dx / d, dy / d
-    c = vx * nx + vy * ny
-    if c < 0.0:
-        vx, vy = vx - c * nx, vy - c * ny
-    push = v_m * (d_g - d) / d_g
-    return vx + push * nx, vy + push * ny
-
-
-@njit(cache=True)
 def dead_reckon(j, tx, ty, vhx, vhy, k, gamma, mem):
     """Mechanism 5: (t_1 estimate, v_h) for robot j. A period whose reading equals the last one
     exactly, with no v_h (a sensing dropout or the target out of range: the engine then
@@ -233,19 +218,47 @@ def guard_ranges(r, v_m, gamma, margin):
 
 
 @njit(cache=True)
+def _guard_one(v, hj, obj, d_g, zmin, push):
+    """One object at ``obj`` = (ox, oy) within d_g of robot j at ``hj`` (else ``v`` as it is):
+    with ``push`` > 0, v + push (d_g - d)/d_g n̂ (a push away, ``push`` at contact); with
+    ``push`` = 0, v less its component toward it, v - min(0, v·n̂) n̂. n̂ = unit(h_j - o)."""
+    vx, vy = v
+    dx, dy = hj[0] - obj[0], hj[1] - obj[1]
+    d = math.sqrt(dx * dx + dy * dy)
+    if d >= d_g or d < zmin:
+        return vx, vy
+    nx, ny = dx / d, dy / d
+    if push > 0.0:
+        a = push * (d_g - d) / d_g
+        return vx + a * nx, vy + a * ny
+    c = vx * nx + vy * ny
+    if c < 0.0:
+        return vx - c * nx, vy - c * ny
+    return vx, vy
+
+
+@njit(cache=True)
 def keep_clear(j, vx, vy, s, ranges, zmin, v_m):
-    """Mechanism 4: :func:`_keep_off` every robot still there (stopped and disabled ones
-    too: they are obstacles now) and every boundary point within its range of
-    :func:`guard_ranges` of robot j, then saturate at v_m^H."""
+    """Mechanism 4 for robot j over every robot still there (stopped and disabled ones too:
+    they are obstacles now) and every boundary point within its range of
+    :func:`guard_ranges`: first the pushes of all of them (:func:`_guard_one`), then the closing
+    components removed, object after object, in up to ``GUARD_SWEEPS`` sweeps (cyclic
+    projections onto the half-planes v·n̂_o ≥ 0, which converge to a velocity closing on
+    none of them), then saturated at v_m^H."""
     pose = s.pose
-    xj, yj = pose[j, 0], pose[j, 1]
+    hj = (pose[j, 0], pose[j, 1])
     d_robot, d_static, d_dynamic = ranges
-    for i in range(pose.shape[0]):
-        if i != j and present(s.status, i):
-            vx, vy = _keep_off(vx, vy, xj, yj, pose[i, 0], pose[i, 1], d_robot, zmin, v_m)
-    for q in range(s.pts.shape[0]):
-        d_g = d_dynamic if s.pts_kind[q] == KIND_DYNAMIC else d_static
-        vx, vy = _keep_off(vx, vy, xj, yj, s.pts[q, 0], s.pts[q, 1], d_g, zmin, v_m)
+    for sweep in range(GUARD_SWEEPS + 1):
+        push = v_m if sweep == 0 else 0.0
+        bx, by = vx, vy
+        for i in range(pose.shape[0]):
+            if i != j and present(s.status, i):
+                vx, vy = _guard_one((vx, vy), hj, (pose[i, 0], pose[i, 1]), d_robot, zmin, push)
+        for q in range(s.pts.shape[0]):
+            d_g = d_dynamic if s.pts_kind[q] == KIND_DYNAMIC else d_static
+            vx, vy = _guard_one((vx, vy), hj, (s.pts[q, 0], s.pts[q, 1]), d_g, zmin, push)
+        if sweep > 0 and vx == bx and vy == by:
+            break
     return saturate(vx, vy, v_m)
 
 
