@@ -778,8 +778,8 @@ def profile(args):
                 if d0 < best:
                     best = d0
                 if d0 - s[i] - s[j] < max(best, 2.0 * radius):
-                    d = min_distance_in_period(pose[i, 0], pose[i, 1], pose[i, 2], plan[i],
-                                               pose[j, 0], pose[j, 1], pose[j, 2], plan[j],
+                    d = min_distance_in_period((pose[i, 0], pose[i, 1], pose[i, 2], plan[i]),
+                                               (pose[j, 0], pose[j, 1], pose[j, 2], plan[j]),
                                                gamma, a_m)
                     if d < best:
                         best = d

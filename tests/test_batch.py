@@ -153,7 +153,7 @@ def test_large_world_uses_the_grid_and_its_minimum_distance_is_exact():
         p, pl = run.robot_pose[k], run.plan[k]
         d0 = np.hypot(*(p[:, None, :2] - p[None, :, :2]).transpose(2, 0, 1))
         i, j = np.unravel_index(np.argmin(d0 + np.diag(np.full(n, np.inf))), d0.shape)
-        brute = min(min_distance_in_period(*p[a], pl[a], *p[b], pl[b], 0.45, 40.0)
+        brute = min(min_distance_in_period((*p[a], pl[a]), (*p[b], pl[b]), 0.45, 40.0)
                     for a in range(n) for b in range(a + 1, n) if d0[a, b] < d0[i, j] + 2.0)
         assert run.min_robot_distance[k] == brute
 
@@ -183,8 +183,8 @@ def test_pair_search_equals_solving_every_pair(seed):
         plan[:, 3] = g
         for j in range(m):
             plan[j, :3] = plan_period(pose[j, 2], rng.uniform(-np.pi, np.pi),
-                                      rng.uniform(0, 1.5) * P[P_ROBOT_MAX_SPEED], g, w_m, w_am,
-                                      P[P_ROBOT_MAX_SPEED], a_m, P[P_ZERO_SPEED])
+                                      rng.uniform(0, 1.5) * P[P_ROBOT_MAX_SPEED], g,
+                                      (a_m, w_m, w_am), P[P_ROBOT_MAX_SPEED], P[P_ZERO_SPEED])
         nbr, nd = np.empty((m, 2), np.int64), np.empty((m, 2))
         for j in range(m):
             nearest_two(j, pose, np.empty((0, 2)), np.empty(0, np.int64), 50.0, nbr, nd)
@@ -202,7 +202,8 @@ def test_pair_search_equals_solving_every_pair(seed):
         for i in range(m):
             for j in range(i + 1, m):
                 d0 = math.sqrt((pose[i, 0] - pose[j, 0]) ** 2 + (pose[i, 1] - pose[j, 1]) ** 2)
-                d = min_distance_in_period(*pose[i], plan[i, :3], *pose[j], plan[j, :3], g, a_m)
+                d = min_distance_in_period((*pose[i], plan[i, :3]), (*pose[j], plan[j, :3]), g,
+                                           a_m)
                 want = min(want, d0, d)
                 if d < 2 * radius:
                     touching.add((i, j))

@@ -119,7 +119,7 @@ def test_cull_is_exact_and_matches_dense_sampling():
         if got[0] > 3.0:
             continue
         checked += 1
-        x1, y1, _ = pose_at(x0, y0, th0, plan[0], plan[1], plan[2], *kin, gamma)
+        x1, y1, _ = pose_at((x0, y0, th0), (plan[0], plan[1], plan[2]), kin, gamma)
         best = math.inf
         for o in range(obs.count):
             if o in moving:

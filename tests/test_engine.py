@@ -54,7 +54,8 @@ def test_recorded_end_pose_is_the_closed_form_pose_at_gamma():
         assert np.allclose(dth, 0.0, atol=1e-12)
     mid = run.poses_at(5, gamma / 2)
     p = run.plan[5, 3, :3]
-    assert np.allclose(mid[3], pose_at(*run.robot_pose[5, 3], *p, 40.0, 8.0, 180.0, gamma / 2))
+    assert np.allclose(mid[3], pose_at(tuple(run.robot_pose[5, 3]), tuple(p), (40.0, 8.0, 180.0),
+                                        gamma / 2))
     with pytest.raises(ValueError, match="t = "):
         run.poses_at(5, 2 * gamma)
     thin = simulate("paper-sim1", seed=2, periods=30, stop_on_capture=False, record_every=7)

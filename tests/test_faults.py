@@ -112,8 +112,9 @@ def test_actuation_noise_executes_the_recorded_plan_exactly():
     assert np.std(fa[..., 6]) == pytest.approx(0.1, rel=0.15)
     for k in (0, 17, 59):
         for j in range(12):
-            x, y, th = pose_at(*run.robot_pose[k, j], *run.plan[k, j, :3], p.robot_max_accel,
-                               p.robot_max_turn_rate, p.robot_max_turn_accel, 0.45)
+            x, y, th = pose_at(tuple(run.robot_pose[k, j]), tuple(run.plan[k, j, :3]),
+                               (p.robot_max_accel, p.robot_max_turn_rate,
+                                p.robot_max_turn_accel), 0.45)
             assert np.allclose([x, y], run.robot_pose[k + 1, j, :2], atol=1e-12)
     base = simulate("paper-sim1", seed=0, periods=60, stop_on_capture=False)
     assert not np.array_equal(base.plan, run.plan)

@@ -70,7 +70,7 @@ def test_following_exit_depth_is_the_inside_exit():
 
 def test_zero_speed_means_no_turn_and_no_move():
     # Table 1 limits; a desired speed of 1e-6 L/T toward heading 2 rad
-    args = (0.0, 2.0, 1e-6, 0.45, 8.0, 180.0, 0.9, 40.0)
+    args = (0.0, 2.0, 1e-6, 0.45, (40.0, 8.0, 180.0), 0.9)
     assert plan_period(*args, 1e-5) == (0.0, 0.0, 0.0)
     turn, t_turn, v_f = plan_period(*args, 1e-12)
     assert turn == pytest.approx(2.0) and t_turn > 0 and v_f > 0

@@ -279,7 +279,7 @@ def test_cap_cruise_speed_fits_the_limit_and_changes_nothing_when_not_binding():
 def _plan(rng, gamma):
     th = rng.uniform(-math.pi, math.pi)
     turn, t_turn, v_f = plan_period(th, rng.uniform(-math.pi, math.pi), rng.uniform(0, 2.0),
-                                    gamma, W_M, W_AM, V_M, A_M, 1e-12)
+                                    gamma, (A_M, W_M, W_AM), V_M, 1e-12)
     return math.cos(th + turn), math.sin(th + turn), t_turn, v_f
 
 

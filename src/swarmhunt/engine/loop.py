@@ -604,7 +604,7 @@ def _decide_and_plan(kind, sensed, s, c, x, lim, faults):
             vx, vy = 0.0, 0.0
         entries += entered
         p = plan_period(pose[j, 2], math.atan2(vy, vx), math.sqrt(vx * vx + vy * vy),
-                        lim.gamma, lim.w_m, lim.w_am, lim.v_m, lim.a_m, lim.zero_speed)
+                        lim.gamma, (lim.a_m, lim.w_m, lim.w_am), lim.v_m, lim.zero_speed)
         plan[j, 0], plan[j, 1], plan[j, 2] = p
     return entries
 
@@ -746,10 +746,11 @@ def _record_period(rec, ri, row, s, x, mode, best, with_obs, faults):
 def _move(s, x, lim, mode, P):
     """Move every robot along its plan to the period's end (or its stop time), closed form
     (eqs 12-13), and the prey (eq 7)."""
-    pose, plan = s.pose, x.plan
+    pose, plan, kin = s.pose, x.plan, (lim.a_m, lim.w_m, lim.w_am)
     for j in range(pose.shape[0]):
-        px, py, th = pose_at(pose[j, 0], pose[j, 1], pose[j, 2], plan[j, 0], plan[j, 1],
-                             plan[j, 2], lim.a_m, lim.w_m, lim.w_am, min(lim.gamma, plan[j, 3]))
+        px, py, th = pose_at((pose[j, 0], pose[j, 1], pose[j, 2]),
+                             (plan[j, 0], plan[j, 1], plan[j, 2]), kin,
+                             min(lim.gamma, plan[j, 3]))
         pose[j, 0], pose[j, 1], pose[j, 2] = px, py, dagl(th)
     prey_move(s.prey, mode, lim.gamma, P)
 

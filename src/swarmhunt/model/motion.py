@@ -76,14 +76,16 @@ def travel(tau, v_f, a_m):
 
 
 @njit(cache=True)
-def plan_period(theta_bef, theta_e, speed, gamma, w_m, w_am, v_m, a_m, zero_speed):
+def plan_period(theta_bef, theta_e, speed, gamma, kin, v_m, zero_speed):
     """Eqs (12)/(13), (15), (16): plan one period toward heading theta_e at speed |v_je|.
 
-    Returns (turn, t_turn, v_f): the signed angle turned (rad), the turning time (T) and the
-    cruise speed (L/T). When Γ ≤ t_nj the robot only turns, by as much as Γ allows (12), and
-    v_f = 0. A zero desired speed (|v_je| ≤ zero_speed, the ``zero_speed`` reading knob, L/T)
-    means no turn and no move.
+    ``kin`` = (a_m^H, ω_m^H, ω_am^H), the kinematic limits (L/T², rad/T, rad/T²); v_m = v_m^H
+    (L/T). Returns (turn, t_turn, v_f): the signed angle turned (rad), the turning time (T)
+    and the cruise speed (L/T). When Γ ≤ t_nj the robot only turns, by as much as Γ allows
+    (12), and v_f = 0. A zero desired speed (|v_je| ≤ zero_speed, the ``zero_speed`` reading
+    knob, L/T) means no turn and no move.
     """
+    a_m, w_m, w_am = kin
     if speed <= zero_speed:
         return 0.0, 0.0, 0.0
     d = dagl(theta_e - theta_bef)
@@ -97,8 +99,13 @@ def plan_period(theta_bef, theta_e, speed, gamma, w_m, w_am, v_m, a_m, zero_spee
 
 
 @njit(cache=True)
-def pose_at(x0, y0, th0, turn, t_turn, v_f, a_m, w_m, w_am, t):
-    """Exact pose (x, y, θ) at time t ∈ [0, Γ] into a period with plan (turn, t_turn, v_f)."""
+def pose_at(start, plan, kin, t):
+    """Exact pose (x, y, θ) at time t ∈ [0, Γ] into a period: ``start`` = (x0, y0, θ0) the
+    pose at its start (L, L, rad), ``plan`` = (turn, t_turn, v_f) (a tuple, or a plan row:
+    its first three entries), ``kin`` = (a_m^H, ω_m^H, ω_am^H)."""
+    x0, y0, th0 = start[0], start[1], start[2]
+    turn, t_turn, v_f = plan[0], plan[1], plan[2]
+    a_m, w_m, w_am = kin
     if t <= t_turn:
         a = turned_angle(t, w_m, w_am)
         if a > abs(turn):
@@ -120,10 +127,11 @@ def poses_at(start, plan, t, params):
     p = np.broadcast_to(np.asarray(plan, dtype=float), shape).reshape(-1, 3)
     ts = np.broadcast_to(np.asarray(t, dtype=float), shape[:-1]).reshape(-1)
     out = np.empty((s.shape[0], 3))
+    kin = (float(params.robot_max_accel), float(params.robot_max_turn_rate),
+           float(params.robot_max_turn_accel))
     for i in range(s.shape[0]):
-        out[i] = pose_at(s[i, 0], s[i, 1], s[i, 2], p[i, 0], p[i, 1], p[i, 2],
-                         params.robot_max_accel, params.robot_max_turn_rate,
-                         params.robot_max_turn_accel, float(ts[i]))
+        out[i] = pose_at((s[i, 0], s[i, 1], s[i, 2]), (p[i, 0], p[i, 1], p[i, 2]), kin,
+                         float(ts[i]))
     return out.reshape(shape)
 
 
@@ -193,13 +201,15 @@ def _cubic_roots(a, b, c, d):
 
 
 @njit(cache=True)
-def _phase_poly(x0, y0, c, s, t_turn, v_f, a_m, t, t_mid):
-    """Position as p0 + p1 τ + p2 τ² (τ = time after t) in the motion phase holding at t_mid;
-    (c, s) are the cosine and sine of the heading after the turn.
+def _phase_poly(r, a_m, t, t_mid):
+    """Position as p0 + p1 τ + p2 τ² (τ = time after t) in the motion phase holding at t_mid
+    of a robot ``r`` = (x0, y0, c, s, t_turn, v_f) (:func:`min_distance_cs`'s tuple; (c, s)
+    the cosine and sine of the heading after the turn).
 
     The phase (rest, accelerating, cruising) is read at the interval's midpoint t_mid, so a
     breakpoint rounded a hair off never extrapolates the wrong phase over the interval.
     """
+    x0, y0, c, s, t_turn, v_f = r
     if t_mid < t_turn or v_f <= 0.0:
         return x0, y0, 0.0, 0.0, 0.0, 0.0
     tau0 = max(t - t_turn, 0.0)
@@ -224,12 +234,10 @@ def _piece_min(ri, rj, a_m, t0, t1, cutoff):
     (|B| + 2|C|L) keep it above the cutoff is not solved; with C = 0 the minimum of the
     quadratic is closed form; otherwise the quartic's derivative is solved (cubic).
     """
-    xi, yi, ci, si, ti, vi = ri
-    xj, yj, cj, sj, tj, vj = rj
     tm = 0.5 * (t0 + t1)
     L = t1 - t0
-    ax, ay, bx, by, cx, cy = _phase_poly(xi, yi, ci, si, ti, vi, a_m, t0, tm)
-    ex, ey, fx, fy, gx, gy = _phase_poly(xj, yj, cj, sj, tj, vj, a_m, t0, tm)
+    ax, ay, bx, by, cx, cy = _phase_poly(ri, a_m, t0, tm)
+    ex, ey, fx, fy, gx, gy = _phase_poly(rj, a_m, t0, tm)
     A0, A1 = ax - ex, ay - ey
     B0, B1 = bx - fx, by - fy
     C0, C1 = cx - gx, cy - gy
@@ -254,15 +262,18 @@ def _piece_min(ri, rj, a_m, t0, t1, cutoff):
 
 
 @njit(cache=True)
-def min_distance_in_period(xi, yi, thi, pi, xj, yj, thj, pj, gamma, a_m, cutoff=math.inf):
+def min_distance_in_period(ri, rj, gamma, a_m, cutoff=math.inf):
     """Exact minimum distance (L) between two robots over one period, eqs (12)-(13).
 
-    (x, y, θ) are the start poses and ``p`` the plans (turn, t_turn, v_f). Each robot's
+    Each robot is (x, y, θ, plan): its start pose and its plan (turn, t_turn, v_f), a tuple
+    or a plan row. Each robot's
     position is piecewise polynomial of degree ≤ 2 in time (rest, acceleration, cruise); on
     each common piece the squared distance is a quartic minimised exactly through the real
     roots of its derivative. With a ``cutoff`` the result is exact whenever it is below the
     cutoff, and otherwise some distance the pair really has in the period (≥ cutoff).
     """
+    xi, yi, thi, pi = ri
+    xj, yj, thj, pj = rj
     return min_distance_cs((xi, yi, math.cos(thi + pi[0]), math.sin(thi + pi[0]), pi[1], pi[2]),
                            (xj, yj, math.cos(thj + pj[0]), math.sin(thj + pj[0]), pj[1], pj[2]),
                            gamma, a_m, cutoff)

@@ -71,8 +71,7 @@ def is_moving(motion, o):
 @njit(cache=True)
 def _robot_obs_dist(x0, y0, th0, plan, o, t, t0, geo, kin):
     verts, part_start, part_closed, obs_part_start, motion = geo
-    a_m, w_m, w_am = kin
-    x, y, _ = pose_at(x0, y0, th0, plan[0], plan[1], plan[2], a_m, w_m, w_am, t)
+    x, y, _ = pose_at((x0, y0, th0), (plan[0], plan[1], plan[2]), kin, t)
     return obstacle_distance(x, y, o, verts, part_start, part_closed, obs_part_start, motion,
                              t0 + t)[0]
 
@@ -394,7 +393,7 @@ def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, 
     verts, part_start, part_closed, obs_part_start, motion = geo
     a_m, w_m, w_am = kin
     turn, t_turn, v_f = plan[0], plan[1], plan[2]
-    x1, y1, _ = pose_at(x0, y0, th0, turn, t_turn, v_f, a_m, w_m, w_am, gamma)
+    x1, y1, _ = pose_at((x0, y0, th0), (turn, t_turn, v_f), kin, gamma)
     reach = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
     rob = (x0, y0, math.cos(th0 + turn), math.sin(th0 + turn), t_turn, v_f, a_m)
     best, best_o = math.inf, -1
@@ -461,9 +460,8 @@ def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, 
 def _pair_dist(ri, rj, t, kin):
     """Distance (L) between two robots at time t of the period; ``ri``, ``rj``: (x0, y0, θ0,
     turn, t_turn, v_f) each, scalars (no array views to count references of)."""
-    a_m, w_m, w_am = kin
-    xi, yi, _ = pose_at(ri[0], ri[1], ri[2], ri[3], ri[4], ri[5], a_m, w_m, w_am, t)
-    xj, yj, _ = pose_at(rj[0], rj[1], rj[2], rj[3], rj[4], rj[5], a_m, w_m, w_am, t)
+    xi, yi, _ = pose_at((ri[0], ri[1], ri[2]), (ri[3], ri[4], ri[5]), kin, t)
+    xj, yj, _ = pose_at((rj[0], rj[1], rj[2]), (rj[3], rj[4], rj[5]), kin, t)
     return math.sqrt((xi - xj) ** 2 + (yi - yj) ** 2)
 
 
