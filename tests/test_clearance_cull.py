@@ -51,23 +51,23 @@ def _world(sc=None, obs=None):
 def _dense_min(x0, y0, th0, plan, o, t0, gamma, geo, kin, n):
     """Minimum over [0, Γ] of the exact distance to obstacle o: n + 1 instants, then 80
     golden-section steps around the best (the reference; far finer than the search)."""
-    return _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin, n, 80)[0]
+    return _min_over_period((x0, y0, th0, plan), o, t0, gamma, geo, kin, n, 80)[0]
 
 
 @njit(cache=True)
 def _dense_first_below(x0, y0, th0, plan, o, t0, gamma, geo, kin, n, level):
     """First instant the distance to obstacle o is below ``level``: the first of n + 1
     instants below it, then 60 bisection steps (-1 if none is)."""
-    if _robot_obs_dist(x0, y0, th0, plan, o, 0.0, t0, geo, kin) < level:
+    if _robot_obs_dist((x0, y0, th0, plan), o, 0.0, t0, geo, kin) < level:
         return 0.0
     prev = 0.0
     for i in range(1, n + 1):
         t = gamma * i / n
-        if _robot_obs_dist(x0, y0, th0, plan, o, t, t0, geo, kin) < level:
+        if _robot_obs_dist((x0, y0, th0, plan), o, t, t0, geo, kin) < level:
             lo, hi = prev, t
             for _ in range(60):
                 mid = 0.5 * (lo + hi)
-                if _robot_obs_dist(x0, y0, th0, plan, o, mid, t0, geo, kin) < level:
+                if _robot_obs_dist((x0, y0, th0, plan), o, mid, t0, geo, kin) < level:
                     hi = mid
                 else:
                     lo = mid
@@ -113,8 +113,8 @@ def test_cull_is_exact_and_matches_dense_sampling():
         plan = np.array([rng.uniform(-1.0, 1.0), rng.uniform(0.0, 0.3 * gamma),
                          rng.uniform(0.0, 1.5)])
         t0 = rng.uniform(0.0, 100.0)
-        got = robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, kin)
-        ref = robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, never, kin)
+        got = robot_obstacle_clearance((x0, y0, th0, plan), t0, gamma, radius, geo, bounds, kin)
+        ref = robot_obstacle_clearance((x0, y0, th0, plan), t0, gamma, radius, geo, never, kin)
         assert got == ref
         if got[0] > 3.0:
             continue
@@ -125,7 +125,7 @@ def test_cull_is_exact_and_matches_dense_sampling():
             if o in moving:
                 d = _dense_min(x0, y0, th0, plan, o, t0, gamma, geo, kin, 2000)
             else:
-                d = path_obstacle_clearance_static(x0, y0, x1, y1, o, *geo[:4], geo[4])
+                d = path_obstacle_clearance_static(x0, y0, x1, y1, o, geo)
             best = min(best, d)
         want = best - radius
         # the search is never below the true minimum; above it by at most its tolerance
@@ -152,7 +152,7 @@ def test_moving_search_within_tolerance_near_contact():
     near, contacts, worst = 0, 0, 0.0
     for _ in range(1500):
         x0, y0, th0, plan, t0 = _near(rng, obs, o, gamma, radius)
-        cl, o_min, tc, o_hit = robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius,
+        cl, o_min, tc, o_hit = robot_obstacle_clearance((x0, y0, th0, plan), t0, gamma, radius,
                                                         geo1, far, kin)
         # the static obstacles are far from the cross in paper-sim2: the result is the cross's
         want = _dense_min(x0, y0, th0, plan, o, t0, gamma, geo, kin, 20000) - radius
@@ -194,7 +194,7 @@ def test_moving_polygon_inside_and_across_matches_dense_sampling():
         if rng.uniform() < 0.3:          # start inside: the signed distance is negative
             x0, y0 = body_to_world(rng.uniform(-1.5, 1.5), rng.uniform(-0.8, 0.8), obs.motion,
                                    0, t0)
-        cl, _, tc, _ = robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo,
+        cl, _, tc, _ = robot_obstacle_clearance((x0, y0, th0, plan), t0, gamma, radius, geo,
                                                 bounds, kin)
         want = _dense_min(x0, y0, th0, plan, 0, t0, gamma, geo, kin, 20000) - radius
         inside += want < -radius
@@ -225,8 +225,8 @@ def test_very_fast_obstacle_falls_back_to_the_sampled_search():
     rng = np.random.default_rng(13)
     for _ in range(40):
         x0, y0, th0, plan, t0 = _near(rng, obs, 0, gamma, radius, t_max=5.0)
-        cl = robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, kin)[0]
-        sampled = _min_over_period(x0, y0, th0, plan, 0, t0, gamma, geo, kin)[0] - radius
+        cl = robot_obstacle_clearance((x0, y0, th0, plan), t0, gamma, radius, geo, bounds, kin)[0]
+        sampled = _min_over_period((x0, y0, th0, plan), 0, t0, gamma, geo, kin)[0] - radius
         want = _dense_min(x0, y0, th0, plan, 0, t0, gamma, geo, kin, 200000) - radius
         assert want - 1e-9 <= cl <= sampled
 
@@ -248,7 +248,7 @@ def _static_reference(x0, y0, x1, y1, o, geo):
             best = min(best, segment_segment_distance(x0, y0, x1, y1, *w[i], *w[(i + 1) % n]))
         if closed:
             for px, py in ((x0, y0), (x1, y1)):
-                best = min(best, part_distance(px, py, verts, start, stop, closed, motion, o,
+                best = min(best, part_distance(px, py, verts, (start, stop, closed), motion, o,
                                                0.0)[0])
     return best
 
@@ -265,7 +265,7 @@ def test_static_path_clearance_equals_plain_minimum_bitwise():
         step = rng.uniform(0.0, 0.6) if k % 3 else rng.uniform(0.0, 8.0)
         a = rng.uniform(-math.pi, math.pi)
         x1, y1 = x0 + step * math.cos(a), y0 + step * math.sin(a)
-        got = path_obstacle_clearance_static(x0, y0, x1, y1, o, *geo)
+        got = path_obstacle_clearance_static(x0, y0, x1, y1, o, geo)
         assert got == _static_reference(x0, y0, x1, y1, o, geo), (o, x0, y0, x1, y1)
         inside += got < 0.0
     assert inside >= 100
@@ -292,10 +292,10 @@ def test_prey_clearance_equals_plain_minimum_over_samples_bitwise():
             if o == o_cross:
                 for i in range(N_SAMPLES + 1):
                     best = min(best, obstacle_distance(
-                        x0 + dist_at[i] * c, y0 + dist_at[i] * s, o, *geo,
+                        x0 + dist_at[i] * c, y0 + dist_at[i] * s, o, geo,
                         t0 + gamma * i / N_SAMPLES)[0])
             else:
-                best = min(best, path_obstacle_clearance_static(x0, y0, x1, y1, o, *geo))
+                best = min(best, path_obstacle_clearance_static(x0, y0, x1, y1, o, geo))
         assert got == best - 0.3
 
 

@@ -52,7 +52,7 @@ def test_polygon_distance_inside_and_samples_agree_with_shapely(convex):
         obs = build_obstacles(_specs(dict(kind="polygon", vertices=v.tolist())), 0.25)
         geo = (obs.verts, obs.part_start, obs.part_closed, obs.obs_part_start, obs.motion)
         for p in rng.uniform(-10, 10, (40, 2)):
-            d, qx, qy = obstacle_distance(p[0], p[1], 0, *geo, 0.0)
+            d, qx, qy = obstacle_distance(p[0], p[1], 0, geo, 0.0)
             want = poly.exterior.distance(Point(p))
             assert abs(d) == pytest.approx(want, abs=1e-9)
             assert (d < 0) == poly.contains(Point(p))

@@ -212,7 +212,7 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
     """Moving obstacles' boundary points at time t (exact motion), and each obstacle's point
     nearest the prey (eq 6's obstacle terms). One frame (cos, sin) per run of an obstacle's
     points: the same numbers as ``body_to_world`` point by point."""
-    verts, part_start, part_closed, obs_part_start, motion = geo
+    motion = geo[4]
     last, fx, fy, c, s = -1, 0.0, 0.0, 1.0, 0.0
     for i in range(pts.shape[0]):
         o = pts_obs[i]
@@ -223,8 +223,7 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
             bx, by = pts_body[i, 0], pts_body[i, 1]
             pts[i, 0], pts[i, 1] = fx + c * bx - s * by, fy + s * bx + c * by
     for o in range(obs_near.shape[0]):
-        d, qx, qy = obstacle_distance(prey[PREY_X], prey[PREY_Y], o, verts, part_start,
-                                      part_closed, obs_part_start, motion, t)
+        d, qx, qy = obstacle_distance(prey[PREY_X], prey[PREY_Y], o, geo, t)
         obs_near[o, 0], obs_near[o, 1] = qx, qy
 
 
@@ -689,7 +688,7 @@ def _clearances(s, g, x, lim, t0, mode, P):
         if s.status[j] == VANISHED:
             continue
         cl, o_min, tc, o_hit = robot_obstacle_clearance(
-            pose[j, 0], pose[j, 1], pose[j, 2], plan[j], t0, lim.gamma, lim.radius, geo,
+            (pose[j, 0], pose[j, 1], pose[j, 2], plan[j]), t0, lim.gamma, lim.radius, geo,
             g.obs_bound, kin)
         x.clear[j] = cl
         if cl < minima[MIN_ROBOT_OBSTACLE]:

@@ -69,22 +69,22 @@ def is_moving(motion, o):
 
 
 @njit(cache=True)
-def _robot_obs_dist(x0, y0, th0, plan, o, t, t0, geo, kin):
-    verts, part_start, part_closed, obs_part_start, motion = geo
+def _robot_obs_dist(robot, o, t, t0, geo, kin):
+    """Signed distance (L) of the robot's centre to obstacle o at time t of the period that
+    starts at t0; ``robot`` = (x0, y0, θ0, plan row)."""
+    x0, y0, th0, plan = robot
     x, y, _ = pose_at((x0, y0, th0), (plan[0], plan[1], plan[2]), kin, t)
-    return obstacle_distance(x, y, o, verts, part_start, part_closed, obs_part_start, motion,
-                             t0 + t)[0]
+    return obstacle_distance(x, y, o, geo, t0 + t)[0]
 
 
 @njit(cache=True)
-def _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin, n=N_SAMPLES,
-                     iters=GOLDEN_ITERS):
-    """(min distance, time of the minimum) of robot centre to obstacle o over [0, Γ]: n + 1
-    instants, then ``iters`` golden-section steps around the best (the fallback search; the
-    tests' dense reference with a large n)."""
+def _min_over_period(robot, o, t0, gamma, geo, kin, n=N_SAMPLES, iters=GOLDEN_ITERS):
+    """(min distance, time of the minimum) of the centre of ``robot`` = (x0, y0, θ0, plan
+    row) to obstacle o over [0, Γ]: n + 1 instants, then ``iters`` golden-section steps
+    around the best (the fallback search; the tests' dense reference with a large n)."""
     best, bi = math.inf, 0
     for i in range(n + 1):
-        d = _robot_obs_dist(x0, y0, th0, plan, o, gamma * i / n, t0, geo, kin)
+        d = _robot_obs_dist(robot, o, gamma * i / n, t0, geo, kin)
         if d < best:
             best, bi = d, i
     lo = gamma * max(bi - 1, 0) / n
@@ -93,17 +93,17 @@ def _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin, n=N_SAMPLES,
     a, b = lo, hi
     c = b - INV_PHI * (b - a)
     d = a + INV_PHI * (b - a)
-    fc = _robot_obs_dist(x0, y0, th0, plan, o, c, t0, geo, kin)
-    fd = _robot_obs_dist(x0, y0, th0, plan, o, d, t0, geo, kin)
+    fc = _robot_obs_dist(robot, o, c, t0, geo, kin)
+    fd = _robot_obs_dist(robot, o, d, t0, geo, kin)
     for _ in range(iters):
         if fc < fd:
             b, d, fd = d, c, fc
             c = b - INV_PHI * (b - a)
-            fc = _robot_obs_dist(x0, y0, th0, plan, o, c, t0, geo, kin)
+            fc = _robot_obs_dist(robot, o, c, t0, geo, kin)
         else:
             a, c, fc = c, d, fd
             d = a + INV_PHI * (b - a)
-            fd = _robot_obs_dist(x0, y0, th0, plan, o, d, t0, geo, kin)
+            fd = _robot_obs_dist(robot, o, d, t0, geo, kin)
     for t, f in ((c, fc), (d, fd)):
         if f < best:
             best, best_t = f, t
@@ -111,23 +111,24 @@ def _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin, n=N_SAMPLES,
 
 
 @njit(cache=True)
-def _first_below(x0, y0, th0, plan, o, t0, t_star, level, gamma, geo, kin):
-    """Earliest time ≤ t_star at which the distance to obstacle o is below ``level``."""
-    if _robot_obs_dist(x0, y0, th0, plan, o, 0.0, t0, geo, kin) < level:
+def _first_below(robot, o, t0, t_star, level, gamma, geo, kin):
+    """Earliest time ≤ t_star at which the distance of ``robot`` = (x0, y0, θ0, plan row) to
+    obstacle o is below ``level``."""
+    if _robot_obs_dist(robot, o, 0.0, t0, geo, kin) < level:
         return 0.0
     prev, hit = 0.0, t_star
     for i in range(1, N_SAMPLES + 1):
         t = gamma * i / N_SAMPLES
         if t >= t_star:
             break
-        if _robot_obs_dist(x0, y0, th0, plan, o, t, t0, geo, kin) < level:
+        if _robot_obs_dist(robot, o, t, t0, geo, kin) < level:
             hit = t
             break
         prev = t
     lo, hi = prev, hit
     for _ in range(BISECT_ITERS):
         mid = 0.5 * (lo + hi)
-        if _robot_obs_dist(x0, y0, th0, plan, o, mid, t0, geo, kin) < level:
+        if _robot_obs_dist(robot, o, mid, t0, geo, kin) < level:
             hi = mid
         else:
             lo = mid
@@ -218,9 +219,11 @@ def _edge_phases(rob, ob, gamma, q_max):
 
 
 @njit(cache=True)
-def _push(st, n, a, b, fa, ga, fb, gb, m):
-    """Put the interval [a, b] (distances fa, fb and slopes ga, gb at its ends, curvature bound
-    m) on the search stack ``st`` at row n; returns n + 1."""
+def _push(st, n, iv):
+    """Put the interval ``iv`` = (a, b, fa, ga, fb, gb, m), [a, b] with distances fa, fb and
+    slopes ga, gb at its ends and curvature bound m, on the search stack ``st`` at row n;
+    returns n + 1."""
+    a, b, fa, ga, fb, gb, m = iv
     st[n, 0], st[n, 1], st[n, 2], st[n, 3] = a, b, fa, ga
     st[n, 4], st[n, 5], st[n, 6] = fb, gb, m
     return n + 1
@@ -241,17 +244,17 @@ def _edge_start(rob, ob, e, ph, st, own, own_t):
             fb, gb = _edge_eval(tb, rob, ob, e)
             if fb < own:
                 own, own_t = fb, tb
-            n = _push(st, n, ta, tb, fa, ga, fb, gb, ms[k])
+            n = _push(st, n, (ta, tb, fa, ga, fb, gb, ms[k]))
             ta, fa, ga = tb, fb, gb
     return n, own, own_t
 
 
 @njit(cache=True)
-def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
+def _edge_min(rob, ob, e, ph, best, radius, found, st):
     """Branch and bound for the minimum over [0, Γ] of one edge's distance.
 
-    ``best`` (L): the lowest distance already known (other obstacles); ``own``, ``own_t``:
-    the lowest found on this obstacle so far and when. An interval is dropped when its lower
+    ``best`` (L): the lowest distance already known (other obstacles); ``found`` = (own,
+    own_t): the lowest found on this obstacle so far and when. An interval is dropped when its lower
     bound (``_interval_bound``) leaves no value below the cut by more than the tolerance,
     where the cut is min(best, own) and, until a value below ``radius`` (contact) is found,
     at least ``radius``; else it is split at the bound's minimiser, kept within its middle
@@ -259,6 +262,7 @@ def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
     the edge is closer than own - max(TOL_ABS, TOL_REL·(cut - radius)) unless it is above
     the cut; the last value is False when MAX_SPLITS were not enough (no guarantee then).
     """
+    own, own_t = found
     n, own, own_t = _edge_start(rob, ob, e, ph, st, own, own_t)
     h_min = MIN_SPLIT * ph[0][3]
     splits = 0
@@ -282,9 +286,9 @@ def _edge_min(rob, ob, e, ph, best, radius, own, own_t, st):
         if fm < own:
             own, own_t = fm, tm
         if fa <= fb:       # the half with the lower end is searched first (pushed last)
-            n = _push(st, _push(st, n, tm, b, fm, gm, fb, gb, m), a, tm, fa, ga, fm, gm, m)
+            n = _push(st, _push(st, n, (tm, b, fm, gm, fb, gb, m)), (a, tm, fa, ga, fm, gm, m))
         else:
-            n = _push(st, _push(st, n, a, tm, fa, ga, fm, gm, m), tm, b, fm, gm, fb, gb, m)
+            n = _push(st, _push(st, n, (a, tm, fa, ga, fm, gm, m)), (tm, b, fm, gm, fb, gb, m))
     return own, own_t, True
 
 
@@ -321,18 +325,19 @@ def _edge_first_below(rob, ob, e, ph, level, t_first, st):
             return -1.0
         tm = 0.5 * (a + b)
         fm, gm = _edge_eval(tm, rob, ob, e)
-        n = _push(st, _push(st, n, tm, b, fm, gm, fb, gb, m), a, tm, fa, ga, fm, gm, m)
+        n = _push(st, _push(st, n, (tm, b, fm, gm, fb, gb, m)), (a, tm, fa, ga, fm, gm, m))
     return t_first
 
 
 @njit(cache=True)
-def _moving_search(rob, ob, o, gamma, radius, best, q_max, verts, part_start, part_closed,
-                   obs_part_start):
+def _moving_search(rob, ob, o, gamma, radius, best, q_max, geo):
     """(min distance, its time, contact time or -1, fall back) of the robot's centre to
     moving obstacle o over the period, edge by edge (see the module docstring). The minimum
     is searched only below ``best`` and ``radius`` (see _edge_min). Fall back (to the sampled
     search; the distance and its time are still exact values at an instant) when a polygon's
-    boundary comes within contact (its inside is signed) or MAX_SPLITS were not enough."""
+    boundary comes within contact (its inside is signed) or MAX_SPLITS were not enough.
+    ``geo``: the obstacles (module geometry)."""
+    verts, part_start, part_closed, obs_part_start, _ = geo
     st = np.empty((STACK, 7))
     ph = _edge_phases(rob, ob, gamma, q_max)
     own, own_t = math.inf, -1.0
@@ -346,7 +351,7 @@ def _moving_search(rob, ob, o, gamma, radius, best, q_max, verts, part_start, pa
         for i in range(start, last):
             j = i + 1 if i + 1 < stop else start
             e = (verts[i, 0], verts[i, 1], verts[j, 0], verts[j, 1])
-            own, own_t, ok = _edge_min(rob, ob, e, ph, best, radius, own, own_t, st)
+            own, own_t, ok = _edge_min(rob, ob, e, ph, best, radius, (own, own_t), st)
             if not ok:                    # unsigned: not a polygon's (signed) distance
                 return (math.inf if closed_any else own), own_t, -1.0, True
     if own >= radius:
@@ -379,8 +384,10 @@ def _bound_gap(x0, y0, reach, gamma, o, bounds, motion, t0):
 
 
 @njit(cache=True)
-def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, kin):
-    """Robot's minimum clearance (L) to every obstacle over one period starting at time t0.
+def robot_obstacle_clearance(robot, t0, gamma, radius, geo, bounds, kin):
+    """The minimum clearance (L) of ``robot`` = (x0, y0, θ0, plan row) to every obstacle of
+    ``geo`` over one period starting at time t0 (Γ = gamma; r = radius; ``kin`` = (a_m^H,
+    ω_m^H, ω_am^H)).
 
     Returns (clearance, obstacle index of the minimum, contact time or -1, contact obstacle):
     the contact is the earliest instant the clearance drops below 0, if it does. Obstacles
@@ -390,8 +397,9 @@ def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, 
     exact segment test each), the moving ones (a bracketed search each, within the module's
     tolerance) last, so that a low best culls more; the minimum is the same in any order.
     """
-    verts, part_start, part_closed, obs_part_start, motion = geo
-    a_m, w_m, w_am = kin
+    x0, y0, th0, plan = robot
+    part_closed, obs_part_start, motion = geo[2], geo[3], geo[4]
+    a_m = kin[0]
     turn, t_turn, v_f = plan[0], plan[1], plan[2]
     x1, y1, _ = pose_at((x0, y0, th0), (turn, t_turn, v_f), kin, gamma)
     reach = math.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2)
@@ -423,8 +431,7 @@ def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, 
             for q in range(obs_part_start[o], obs_part_start[o + 1]):
                 inside = inside or part_closed[q] != 0
             if inside:
-                inside = obstacle_distance(x0, y0, o, verts, part_start, part_closed,
-                                           obs_part_start, motion, t0)[0] < 0.0
+                inside = obstacle_distance(x0, y0, o, geo, t0)[0] < 0.0
             d, d_t = math.inf, -1.0
             if not inside:
                 px, py = motion[o, M_PX], motion[o, M_PY]
@@ -433,22 +440,21 @@ def robot_obstacle_clearance(x0, y0, th0, plan, t0, gamma, radius, geo, bounds, 
                     reach + math.sqrt(vx * vx + vy * vy) * gamma
                 d, d_t, t, inside = _moving_search(
                     rob, (px, py, vx, vy, motion[o, M_OMEGA], t0), o, gamma, radius, best,
-                    q_max, verts, part_start, part_closed, obs_part_start)
+                    q_max, geo)
             if inside:                    # the sampled search (and what was found)
-                d_s, t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)
+                d_s, t_star = _min_over_period(robot, o, t0, gamma, geo, kin)
                 if d_s <= d:
                     d = d_s
                 else:
                     t_star = d_t
                 t = -1.0
                 if d < radius:
-                    t = _first_below(x0, y0, th0, plan, o, t0, t_star, radius, gamma, geo, kin)
+                    t = _first_below(robot, o, t0, t_star, radius, gamma, geo, kin)
         else:
-            d = path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start,
-                                               part_closed, obs_part_start, motion)
+            d = path_obstacle_clearance_static(x0, y0, x1, y1, o, geo)
             if d < radius:
-                t_star = _min_over_period(x0, y0, th0, plan, o, t0, gamma, geo, kin)[1]
-                t = _first_below(x0, y0, th0, plan, o, t0, t_star, radius, gamma, geo, kin)
+                t_star = _min_over_period(robot, o, t0, gamma, geo, kin)[1]
+                t = _first_below(robot, o, t0, t_star, radius, gamma, geo, kin)
         if d < best:
             best, best_o = d, o
         if t >= 0.0 and (t_hit < 0.0 or t < t_hit):
@@ -500,16 +506,14 @@ def prey_obstacle_clearance(x0, y0, heading, dist_at, t0, gamma, radius, geo):
     sample computed, less the prey's advance and the obstacle's fastest point's travel since
     (a bound), is not below the best so far: the result is the same.
     """
-    verts, part_start, part_closed, obs_part_start, motion = geo
+    verts, part_start, _, obs_part_start, motion = geo
     c, s = math.cos(heading), math.sin(heading)
     x1, y1 = x0 + dist_at[N_SAMPLES] * c, y0 + dist_at[N_SAMPLES] * s
     best = math.inf
     n_obs = motion.shape[0]
     for o in range(n_obs):
         if not is_moving(motion, o):
-            best = min(best, path_obstacle_clearance_static(x0, y0, x1, y1, o, verts,
-                                                            part_start, part_closed,
-                                                            obs_part_start, motion))
+            best = min(best, path_obstacle_clearance_static(x0, y0, x1, y1, o, geo))
     for o in range(n_obs):
         if not is_moving(motion, o):
             continue
@@ -525,8 +529,7 @@ def prey_obstacle_clearance(x0, y0, heading, dist_at, t0, gamma, radius, geo):
                                                                    N_SAMPLES)
             if lb - 1e-9 * (1.0 + abs(lb)) >= best:
                 continue
-            d = obstacle_distance(x0 + dist_at[i] * c, y0 + dist_at[i] * s, o, verts,
-                                  part_start, part_closed, obs_part_start, motion, t0 + t)[0]
+            d = obstacle_distance(x0 + dist_at[i] * c, y0 + dist_at[i] * s, o, geo, t0 + t)[0]
             best = min(best, d)
             d_last, i_last = d, i
     return best - radius

@@ -5,6 +5,8 @@ row (pivot x, y, velocity x, y, angular velocity ω) and one or more *parts*, ea
 vertices in body coordinates (relative to the pivot), closed (polygon) or open (polyline; a
 point obstacle is a one-vertex part). At time t a body point b is at
 pivot + v·t + R(ω·t)·b: positions always come from the exact motion, never from increments.
+The kernels take the obstacles as one tuple ``geo`` = (verts, part_start, part_closed,
+obs_part_start, motion), the first five fields of the engine's Geometry bundle.
 """
 
 from __future__ import annotations
@@ -91,9 +93,11 @@ def segment_segment_distance(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 @njit(cache=True)
-def part_distance(px, py, verts, start, stop, closed, motion, o, t):
-    """Distance (L) from p to one part at time t, and the nearest point; negative distance
-    (minus the distance to the boundary) when p is inside a closed part (polygon)."""
+def part_distance(px, py, verts, part, motion, o, t):
+    """Distance (L) from p to one part of obstacle o at time t, and the nearest point;
+    negative distance (minus the distance to the boundary) when p is inside a closed part
+    (polygon). ``part`` = (start, stop, closed): its vertex rows and whether it is closed."""
+    start, stop, closed = part
     ox, oy, c, s = body_frame(motion, o, t)
     ax, ay = ox + c * verts[start, 0] - s * verts[start, 1], \
         oy + s * verts[start, 0] + c * verts[start, 1]
@@ -118,22 +122,24 @@ def part_distance(px, py, verts, start, stop, closed, motion, o, t):
 
 
 @njit(cache=True)
-def obstacle_distance(px, py, o, verts, part_start, part_closed, obs_part_start, motion, t):
-    """Signed distance (L) from p to obstacle o at time t (negative inside), nearest point."""
+def obstacle_distance(px, py, o, geo, t):
+    """Signed distance (L) from p to obstacle o of ``geo`` at time t (negative inside),
+    nearest point."""
+    verts, part_start, part_closed, obs_part_start, motion = geo
     best, bx, by = math.inf, px, py
     for q in range(obs_part_start[o], obs_part_start[o + 1]):
-        d, x, y = part_distance(px, py, verts, part_start[q], part_start[q + 1],
-                                part_closed[q] != 0, motion, o, t)
+        d, x, y = part_distance(px, py, verts, (part_start[q], part_start[q + 1],
+                                                part_closed[q] != 0), motion, o, t)
         if d < best:
             best, bx, by = d, x, y
     return best, bx, by
 
 
 @njit(cache=True)
-def path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start, part_closed,
-                                   obs_part_start, motion):
-    """Exact minimum signed clearance (L) between the straight path x0y0→x1y1 and a static
-    obstacle: segment-to-edge distances, negative if an end point lies inside a polygon.
+def path_obstacle_clearance_static(x0, y0, x1, y1, o, geo):
+    """Exact minimum signed clearance (L) between the straight path x0y0→x1y1 and static
+    obstacle o of ``geo``: segment-to-edge distances, negative if an end point lies inside a
+    polygon.
 
     Bit for bit the minimum of every segment-to-edge distance and of ``part_distance`` at both
     ends, computed with less: an edge whose bounding box is farther from the path's box than
@@ -143,6 +149,7 @@ def path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start, part_cl
     end point inside (one even-odd pass over the edges for both ends), and otherwise only its
     first term, the distance to the first vertex, is kept.
     """
+    verts, part_start, part_closed, obs_part_start, motion = geo
     best = math.inf
     ox, oy, c, s = body_frame(motion, o, 0.0)
     lox, hix, loy, hiy = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1)
@@ -178,7 +185,8 @@ def path_obstacle_clearance_static(x0, y0, x1, y1, o, verts, part_start, part_cl
         if closed:
             for px, py, inside in ((x0, y0, in0), (x1, y1, in1)):
                 if inside:
-                    d = part_distance(px, py, verts, start, stop, closed, motion, o, 0.0)[0]
+                    d = part_distance(px, py, verts, (start, stop, closed), motion, o,
+                                      0.0)[0]
                 else:
                     d = math.sqrt((px - v0x) ** 2 + (py - v0y) ** 2)
                 best = min(best, d)

@@ -433,8 +433,8 @@ def start_warnings(scenario: Scenario) -> list[str]:
             reach = bounds[o, 2] + max(p.robot_radius, p.prey_radius)
             for i in np.nonzero(np.hypot(*(pos - centre).T) <= reach)[0]:
                 label, (x, y), rad = who[i]
-                d = obstacle_distance(x, y, o, obs.verts, obs.part_start, obs.part_closed,
-                                      obs.obs_part_start, obs.motion, 0.0)[0]
+                d = obstacle_distance(x, y, o, (obs.verts, obs.part_start, obs.part_closed,
+                                                obs.obs_part_start, obs.motion), 0.0)[0]
                 if d < 0:
                     out.append(f"{label} starts inside obstacle {obs.names[o]!r} "
                                f"(obstacles[{o}])")
