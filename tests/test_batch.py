@@ -82,7 +82,7 @@ def _grid_vs_brute(pose, pts, s_r):
     b_i, b_d = np.empty((m, 2), np.int64), np.empty((m, 2))
     for j in range(m):
         nearest_two(j, pose, pts, kinds, s_r, a_i, a_d)
-        nearest_two_grid(j, pose, s_r, grid, cs, items, cell_xy, b_i, b_d)
+        nearest_two_grid(j, pose, s_r, grid, (cs, items, cell_xy), (b_i, b_d))
     assert np.array_equal(a_i, b_i)
     assert np.array_equal(a_d, b_d)
     ref_i, ref_d = _reference_two(pose, pts, s_r)

@@ -155,11 +155,15 @@ def build_grid(pose, pts, cell_start, items, cell_of, cell_xy):
 
 
 @njit(cache=True)
-def nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr, nbr_dist,
-                     gone=None):
+def nearest_two_grid(j, pose, s_r, grid, cells, out, gone=None):
     """:func:`nearest_two` through the grid: rings of cells around robot j are searched
-    outward until no unsearched cell can hold an object nearer than the second found."""
+    outward until no unsearched cell can hold an object nearer than the second found.
+    ``grid`` = (x0, y0, h, nx, ny) and ``cells`` = (cell_start, items, cell_xy) as
+    :func:`build_grid` gives and fills them; ``out`` = (nbr, nbr_dist), robot j's rows
+    written."""
     x0, y0, h, nx, ny = grid
+    cell_start, items, cell_xy = cells
+    nbr, nbr_dist = out
     m = pose.shape[0]
     xj, yj = pose[j, 0], pose[j, 1]
     cx = min(int((xj - x0) / h), nx - 1)
@@ -254,13 +258,12 @@ def sense_all(pose, objects, s_r, grid_arrays, out, gone, grid_code=True):
     grid = (0.0, 0.0, 1.0, 1, 1)
     if grid_code is not None and use_grid:
         grid = build_grid(pose, pts, cell_start, items, cell_of, cell_xy)
+        cells = (cell_start, items, cell_xy)
         for j in range(m):
             if any_gone:
-                nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr,
-                                 nbr_dist, gone)
+                nearest_two_grid(j, pose, s_r, grid, cells, out, gone)
             else:
-                nearest_two_grid(j, pose, s_r, grid, cell_start, items, cell_xy, nbr,
-                                 nbr_dist, None)
+                nearest_two_grid(j, pose, s_r, grid, cells, out, None)
     else:
         for j in range(m):
             if any_gone:
