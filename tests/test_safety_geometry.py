@@ -18,6 +18,7 @@ from swarmhunt.world.obstacles import sample_chain
 
 W_M, W_AM, V_M, A_M = 8.0, 180.0, 0.9, 40.0  # Table 1
 NO_PTS, NO_PAD = np.zeros((0, 2)), np.zeros(0)
+NO_POINTS = (NO_PTS, NO_PAD)                  # segment_limit's points: none
 BIG = 1e4      # half-planes as squares this big (L)
 RAY = 1e3      # rays this long stand for "unbounded"
 
@@ -74,7 +75,7 @@ def test_segment_limit_is_the_rays_part_inside_the_shapely_cell():
             continue
         a = rng.uniform(-math.pi, math.pi)
         u = np.array([math.cos(a), math.sin(a)])
-        D = segment_limit(0, pose, u[0], u[1], present, s_r, r, margin, NO_PTS, NO_PAD)
+        D = segment_limit(0, (pose, present), (u[0], u[1]), NO_POINTS, (s_r, r, margin))
         cell = _shapely_cell(0, pose, present, s_r, beta)
         length = _ray_length_inside(cell, pose[0, :2], u)
         if math.isinf(D):
@@ -138,7 +139,8 @@ def test_segment_limit_stops_at_the_first_buffered_disc():
             continue                                             # starts inside: see below
         a = rng.uniform(-math.pi, math.pi)
         u = np.array([math.cos(a), math.sin(a)])
-        D = segment_limit(0, pose, u[0], u[1], np.ones(1, np.int64), s_r, r, margin, pts, pad)
+        D = segment_limit(0, (pose, np.ones(1, np.int64)), (u[0], u[1]), (pts, pad),
+                          (s_r, r, margin))
         entries = [_disc_entry_decimal(p, u, pts[k], big_r[k]) for k in np.flatnonzero(sensed)]
         entries = [e for e in entries if e is not None]
         if not entries:
@@ -165,10 +167,10 @@ def test_reach_skips_only_what_cannot_bind_within_it():
         pad = rng.uniform(0, 0.3, n)
         a = rng.uniform(-math.pi, math.pi)
         hx, hy = math.cos(a), math.sin(a)
-        full = segment_limit(0, pose, hx, hy, present, s_r, r, margin, pts, pad)
+        full = segment_limit(0, (pose, present), (hx, hy), (pts, pad), (s_r, r, margin))
         v_f, tau = rng.uniform(0, V_M), rng.uniform(0, 1.0)
         reach = travel(tau, v_f, A_M)
-        cut = segment_limit(0, pose, hx, hy, present, s_r, r, margin, pts, pad, reach)
+        cut = segment_limit(0, (pose, present), (hx, hy), (pts, pad), (s_r, r, margin), reach)
         if full < reach:
             below += 1
             assert cut == full
@@ -185,14 +187,14 @@ def test_degenerate_cells():
     # coincident robots: no direction separates them, the robot stops whatever its heading
     pose = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 2.0]])
     for a in (0.0, 1.0, math.pi):
-        assert segment_limit(0, pose, math.cos(a), math.sin(a), one, s_r, r, margin,
-                             NO_PTS, NO_PAD) == 0.0
+        assert segment_limit(0, (pose, one), (math.cos(a), math.sin(a)), NO_POINTS,
+                             (s_r, r, margin)) == 0.0
     assert cell_polygon(0, pose, one, s_r, r, margin, (-5, -5, 5, 5)).tolist() == [[1.0, 1.0]]
     pose[1, 0] += 0.5 * COINCIDENT
-    assert segment_limit(0, pose, 1.0, 0.0, one, s_r, r, margin, NO_PTS, NO_PAD) == 0.0
+    assert segment_limit(0, (pose, one), (1.0, 0.0), NO_POINTS, (s_r, r, margin)) == 0.0
     # collinear robots: the cell is a strip between the nearest ones on either side
     pose = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [4.0, 0.0, 0.0], [-3.0, 0.0, 0.0]])
-    lim = lambda hx, hy: segment_limit(0, pose, hx, hy, one, s_r, r, margin, NO_PTS, NO_PAD)
+    lim = lambda hx, hy: segment_limit(0, (pose, one), (hx, hy), NO_POINTS, (s_r, r, margin))
     assert lim(1.0, 0.0) == pytest.approx(1.0 - beta)
     assert lim(-1.0, 0.0) == pytest.approx(1.5 - beta)
     assert math.isinf(lim(0.0, 1.0)) and math.isinf(lim(0.0, -1.0))
@@ -201,25 +203,26 @@ def test_degenerate_cells():
     strip = Polygon(cell_polygon(0, pose, one, s_r, r, margin, (-5, -5, 5, 5)))
     assert strip.symmetric_difference(shapely.box(-1.5 + beta, -5, 1 - beta, 5)).area < 1e-12
     # one robot, and robots that are not sensed (too far, or vanished): nothing constrains
-    assert math.isinf(segment_limit(0, pose[:1], 1.0, 0.0, one, s_r, r, margin, NO_PTS, NO_PAD))
+    assert math.isinf(segment_limit(0, (pose[:1], one), (1.0, 0.0), NO_POINTS,
+                                    (s_r, r, margin)))
     assert cell_polygon(0, pose[:1], one, s_r, r, margin, (-5, -5, 5, 5)).tolist() == \
         [[-5, -5], [5, -5], [5, 5], [-5, 5]]
-    assert math.isinf(segment_limit(0, pose, 1.0, 0.0, one, 1.99, r, margin, NO_PTS, NO_PAD))
+    assert math.isinf(segment_limit(0, (pose, one), (1.0, 0.0), NO_POINTS, (1.99, r, margin)))
     gone = np.array([1, 0, 0, 1])
-    assert math.isinf(segment_limit(0, pose, 1.0, 0.0, gone, s_r, r, margin, NO_PTS, NO_PAD))
-    assert segment_limit(0, pose, -1.0, 0.0, gone, s_r, r, margin, NO_PTS,
-                         NO_PAD) == pytest.approx(1.5 - beta)
+    assert math.isinf(segment_limit(0, (pose, gone), (1.0, 0.0), NO_POINTS, (s_r, r, margin)))
+    assert segment_limit(0, (pose, gone), (-1.0, 0.0), NO_POINTS,
+                         (s_r, r, margin)) == pytest.approx(1.5 - beta)
     # exactly at the sensing range counts as sensed (as sensing.nearest_two)
-    assert segment_limit(0, pose, 1.0, 0.0, one, 2.0, r, margin, NO_PTS,
-                         NO_PAD) == pytest.approx(1.0 - beta)
+    assert segment_limit(0, (pose, one), (1.0, 0.0), NO_POINTS,
+                         (2.0, r, margin)) == pytest.approx(1.0 - beta)
 
 
 def test_a_robot_inside_a_buffer_may_only_move_out_of_it():
     r, margin, s_r = 0.25, 0.1, 10.0
     one = np.ones(2, np.int64)
     pose = np.array([[0.0, 0.0, 0.0], [0.4, 0.0, 0.0]])        # 0.4 < 2β = 0.6
-    lim = lambda hx, hy, pts=NO_PTS, pad=NO_PAD: segment_limit(0, pose, hx, hy, one, s_r, r,
-                                                               margin, pts, pad)
+    lim = lambda hx, hy, pts=NO_PTS, pad=NO_PAD: segment_limit(0, (pose, one), (hx, hy),
+                                                               (pts, pad), (s_r, r, margin))
     assert lim(1.0, 0.0) == 0.0                                  # deeper: stop
     assert lim(math.cos(1.5), math.sin(1.5)) == 0.0              # a little deeper: stop
     assert math.isinf(lim(0.0, 1.0))                            # along the plane
@@ -228,13 +231,13 @@ def test_a_robot_inside_a_buffer_may_only_move_out_of_it():
     # a disc about an obstacle point the robot is already inside
     pts, pad = np.array([[0.0, -0.3]]), np.array([0.05])        # 0.3 < 0.25 + 0.1 + 0.05
     far = np.array([[0.0, 0.0, 0.0], [9.0, 9.0, 0.0]])
-    lim2 = lambda hx, hy: segment_limit(0, far, hx, hy, one, s_r, r, margin, pts, pad)
+    lim2 = lambda hx, hy: segment_limit(0, (far, one), (hx, hy), (pts, pad), (s_r, r, margin))
     assert lim2(0.0, -1.0) == 0.0                                # toward the point
     assert lim2(1.0, -1e-9) == 0.0                               # a hair toward it
     assert math.isinf(lim2(1.0, 0.0))                            # tangent: not deeper
     assert math.isinf(lim2(0.0, 1.0))                            # away
     # and a point beyond the sensing range is not seen at all
-    assert math.isinf(segment_limit(0, far, 0.0, -1.0, one, 0.29, r, margin, pts, pad))
+    assert math.isinf(segment_limit(0, (far, one), (0.0, -1.0), (pts, pad), (0.29, r, margin)))
 
 
 def test_segment_limit_is_never_nan():
@@ -245,8 +248,9 @@ def test_segment_limit_is_never_nan():
         pts = np.round(rng.uniform(-1, 1, (int(rng.integers(0, 5)), 2)), 1)
         pad = rng.uniform(0, 0.2, len(pts))
         a = rng.uniform(-math.pi, math.pi)
-        D = segment_limit(0, pose, math.cos(a), math.sin(a), np.ones(m, np.int64),
-                          rng.uniform(0, 3), rng.uniform(0, 0.3), rng.uniform(0, 0.2), pts, pad)
+        D = segment_limit(0, (pose, np.ones(m, np.int64)), (math.cos(a), math.sin(a)),
+                          (pts, pad), (rng.uniform(0, 3), rng.uniform(0, 0.3),
+                                       rng.uniform(0, 0.2)))
         assert not math.isnan(D) and D >= 0.0
 
 
@@ -285,7 +289,7 @@ def _plan(rng, gamma):
 
 def _limited(j, pose, plan, gamma, s_r, r, margin, pts=NO_PTS, pad=NO_PAD):
     c, s, t_turn, v_f = plan
-    D = segment_limit(j, pose, c, s, np.ones(len(pose), np.int64), s_r, r, margin, pts, pad)
+    D = segment_limit(j, (pose, np.ones(len(pose), np.int64)), (c, s), (pts, pad), (s_r, r, margin))
     return c, s, t_turn, cap_cruise_speed(v_f, gamma - t_turn, A_M, D)
 
 

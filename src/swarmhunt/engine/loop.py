@@ -663,8 +663,8 @@ def _safety(s, g, c, x, lim, t0):
                     if i != j:
                         seen[i, 0] += sigma * _gauss(rng)
                         seen[i, 1] += sigma * _gauss(rng)
-            d = segment_limit(j, seen, math.cos(th), math.sin(th), x.present, lim.s_r,
-                              lim.radius, margin, s.pts, x.pad, want)
+            d = segment_limit(j, (seen, x.present), (math.cos(th), math.sin(th)),
+                              (s.pts, x.pad), (lim.s_r, lim.radius, margin), want)
             v = cap_cruise_speed(plan[j, 2], tau, lim.a_m, d)
         if v < plan[j, 2]:
             cuts += 1

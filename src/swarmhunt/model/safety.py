@@ -55,9 +55,10 @@ def noise_margin(eps: float, reach: float, radius: float) -> float:
 
 
 @njit(cache=True)
-def segment_limit(j, pose, hx, hy, present, s_r, radius, margin, pts, pad, reach=math.inf):
+def segment_limit(j, robots, heading, points, sizes, reach=math.inf):
     """The longest translation D (L, ≥ 0; inf when nothing constrains) of robot j from
-    (pose[j, 0], pose[j, 1]) along the unit heading (hx, hy) that keeps the whole segment in
+    (pose[j, 0], pose[j, 1]) along the unit heading ``heading`` = (hx, hy) that keeps the
+    whole segment in
 
     (a) j's buffered Voronoi cell: (x - (p_i + p_j)/2)·n_ij ≤ -min(radius + margin/2, d/2)
         for every other robot i with present[i] != 0 and d = |p_i - p_j| ≤ s_r (L);
@@ -65,16 +66,21 @@ def segment_limit(j, pose, hx, hy, present, s_r, radius, margin, pts, pad, reach
         point q of pts (n, 2) with |q - p_j| ≤ s_r (pad (n,) ≥ 0: the point's travel in the
         period plus the sampling bound).
 
-    pose: (m, 3) robot poses; present: (m,) nonzero for robots that are there (stopped or
-    disabled robots included, vanished ones not). ``reach`` (L): the result is exact whenever
-    it is below reach, and otherwise some value ≥ reach (pass the travel the plan wants: the
-    robots and points that cannot bind within it are skipped on one comparison, which is most
-    of them; the speed cap's result is the same either way). A robot coincident with another
-    (d ≤ COINCIDENT) gets 0; one already inside a half-plane's buffer gets 0 for a heading
-    into it (u·n_ij > 0) and no limit from it otherwise; inside a disc, 0 for a heading toward
-    its centre (u·(q - p_j) > 0), no limit from it otherwise. Every division has a positive
-    denominator; the result is never NaN.
+    ``robots`` = (pose, present): pose (m, 3) the robot poses, present (m,) nonzero for
+    robots that are there (stopped or disabled robots included, vanished ones not);
+    ``points`` = (pts, pad); ``sizes`` = (s_r, radius, margin) (L). ``reach`` (L): the
+    result is exact whenever it is below reach, and otherwise some value ≥ reach (pass the
+    travel the plan wants: the robots and points that cannot bind within it are skipped on
+    one comparison, which is most of them; the speed cap's result is the same either way).
+    A robot coincident with another (d ≤ COINCIDENT) gets 0; one already inside a
+    half-plane's buffer gets 0 for a heading into it (u·n_ij > 0) and no limit from it
+    otherwise; inside a disc, 0 for a heading toward its centre (u·(q - p_j) > 0), no limit
+    from it otherwise. Every division has a positive denominator; the result is never NaN.
     """
+    pose, present = robots
+    hx, hy = heading
+    pts, pad = points
+    s_r, radius, margin = sizes
     m = pose.shape[0]
     xj, yj = pose[j, 0], pose[j, 1]
     beta = radius + 0.5 * margin
