@@ -153,7 +153,7 @@ def _fb_case(robot, others, pts=None, target=(0.0, 10.0)):
     nd = np.empty((m, 2))
     for j in range(m):
         nearest_two(j, pose, pts, kinds, 50.0, nbr, nd)
-    terms = np.array(svf_terms(0, pose, nbr, nd, pts, kinds, *target, 20, P))
+    terms = np.array(svf_terms(0, pose, (nbr, nd), (pts, kinds), tuple(target), 20, P))
     return P, nbr, nd, terms, np.zeros(len(pts), np.int64)
 
 
@@ -163,7 +163,7 @@ def test_following_entry_and_side_toward_the_target():
     P, nbr, nd, terms, pobs = _fb_case((0.0, 0.0), [], pts, target=(0.0, 20.0))
     fb = np.zeros((1, N_FB), np.int64)
     fb[0, FB_BARRIER] = BARRIER_NONE
-    vx, vy, entered = robot_decide(0, fb, terms, nbr, nd, pobs, 0.0, 0.0, P)
+    vx, vy, entered = robot_decide(0, fb, terms, (nbr, nd), pobs, (0.0, 0.0), P)
     assert entered == 1 and fb[0, FB_MODE] == MODE_FOLLOW and fb[0, FB_COUNT] == 0
     # tangent to the wall, on the side facing the target (up), tilted away (closer than f_dis)
     assert vy > 0 and vx < 0
@@ -185,7 +185,7 @@ def test_side_memory(memory, before, want):
     P[P_FOLLOWING_SIDE_MEMORY] = memory
     fb = np.zeros((1, N_FB), np.int64)
     fb[0, FB_DIR], fb[0, FB_BARRIER] = 1, before
-    robot_decide(0, fb, terms, nbr, nd, pobs, 0.0, 0.0, P)
+    robot_decide(0, fb, terms, (nbr, nd), pobs, (0.0, 0.0), P)
     assert fb[0, FB_MODE] == MODE_FOLLOW and fb[0, FB_DIR] == want
     assert fb[0, FB_BARRIER] == (before if memory == 0 else 0)
 
@@ -194,11 +194,11 @@ def test_no_entry_when_far_or_inside_the_circle():
     pts = [[1.5, y] for y in np.arange(-3, 3.01, 0.25)]
     fb = np.zeros((1, N_FB), np.int64)
     P, nbr, nd, terms, pobs = _fb_case((0.0, 0.0), [], pts, target=(0.0, 5.0))  # radial -4
-    robot_decide(0, fb, terms, nbr, nd, pobs, 0.0, 0.0, P)
+    robot_decide(0, fb, terms, (nbr, nd), pobs, (0.0, 0.0), P)
     assert fb[0, FB_MODE] == MODE_SVF
     far = [[4.0, y] for y in np.arange(-3, 3.01, 0.25)]                         # > f_dis
     P, nbr, nd, terms, pobs = _fb_case((0.0, 0.0), [], far, target=(0.0, 20.0))
-    robot_decide(0, fb, terms, nbr, nd, pobs, 0.0, 0.0, P)
+    robot_decide(0, fb, terms, (nbr, nd), pobs, (0.0, 0.0), P)
     assert fb[0, FB_MODE] == MODE_SVF
 
 
@@ -222,12 +222,12 @@ def test_each_exit_condition_and_the_latch():
     P, nbr, nd, terms, pobs = _fb_case((0.0, 0.0), [], pts, target=(0.0, 20.0))
     fb = np.zeros((1, N_FB), np.int64)
     fb[0, FB_LATCH] = 1
-    robot_decide(0, fb, terms, nbr, nd, pobs, 0.0, 0.0, P)
+    robot_decide(0, fb, terms, (nbr, nd), pobs, (0.0, 0.0), P)
     assert fb[0, FB_MODE] == MODE_SVF and fb[0, FB_LATCH] == 1
     # ... and is released once the barrier is in front again
     P, nbr, nd, terms, pobs = _fb_case((0.0, 0.0), [], [[x, 1.5] for x, _ in pts],
                                        target=(0.0, 20.0))
-    robot_decide(0, fb, terms, nbr, nd, pobs, 0.0, 0.0, P)
+    robot_decide(0, fb, terms, (nbr, nd), pobs, (0.0, 0.0), P)
     assert fb[0, FB_LATCH] == 0 and fb[0, FB_MODE] == MODE_FOLLOW
 
 

@@ -34,7 +34,8 @@ def _sensed(robots, target, gamma=0.45, act=None):
     for j in range(m):
         nearest_two(j, pose, pts, pts_kind, 50.0, nbr, nbr_dist)
     for j in range(m):
-        terms[j] = svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, target[0], target[1], 100, P)
+        terms[j] = svf_terms(j, pose, (nbr, nbr_dist), (pts, pts_kind), (target[0], target[1]),
+                             100, P)
     fb = np.zeros((m, N_FB), np.int64)
     fb[:, FB_BARRIER] = BARRIER_NONE
     act = np.zeros((m, 2)) if act is None else np.asarray(act, float)
@@ -88,7 +89,7 @@ def test_svf_through_the_dispatch_equals_the_law_itself():
     for j in range(3):
         fb1, fb2 = s.fb.copy(), s.fb.copy()
         got = decide(SVF, j, s._replace(fb=fb1), _row("svf"), np.zeros((3, N_MEMORY)))
-        want = robot_decide(j, fb2, s.terms[j], s.nbr, s.nbr_dist, s.pts_obs, 0.0, 0.0, s.P)
+        want = robot_decide(j, fb2, s.terms[j], (s.nbr, s.nbr_dist), s.pts_obs, (0.0, 0.0), s.P)
         assert got == want and np.array_equal(fb1, fb2)
 
 

@@ -44,7 +44,7 @@ def _with_obstacle(s, pts, kind=2):
     for j in range(m):
         nearest_two(j, s.pose, pts, kinds, 50.0, nbr, nd)
     for j in range(m):
-        terms[j] = svf_terms(j, s.pose, nbr, nd, pts, kinds, s.tx, s.ty, 100, s.P)
+        terms[j] = svf_terms(j, s.pose, (nbr, nd), (pts, kinds), (s.tx, s.ty), 100, s.P)
     return s._replace(nbr=nbr, nbr_dist=nd, terms=terms, pts=pts,
                       pts_obs=np.zeros(len(pts), np.int64), pts_kind=kinds)
 

@@ -511,7 +511,7 @@ def _terms_and_test(k, s, g, x, P, tx, ty):
     done = True
     n_active = 0                             # robots taking part in the termination test
     for j in range(pose.shape[0]):
-        t = svf_terms(j, pose, nbr, nbr_dist, s.pts, g.pts_kind, tx, ty, k, P)
+        t = svf_terms(j, pose, (nbr, nbr_dist), (s.pts, g.pts_kind), (tx, ty), k, P)
         for c in range(N_TERMS):
             terms[j, c] = t[c]
         if s.status[j] == ACTIVE:            # inert robots take no part in the test
@@ -594,9 +594,10 @@ def _decide_and_plan(kind, sensed, s, c, x, lim, faults):
         if has_scalar(kind, c.sid):       # the registry's scalar path: no bundle per robot
             ia = sensed.nbr[j, 0]
             vx, vy, entered = scalar_as(
-                kind, c.sid, j, s.fb, terms_row(sensed.terms, j), ia, sensed.nbr_dist[j, 0],
-                sensed.nbr_dist[j, 1], BARRIER_ROBOT if ia < m else sensed.pts_obs[ia - m],
-                sensed.vh[j, 0], sensed.vh[j, 1], c.P)
+                kind, c.sid, j, s.fb, terms_row(sensed.terms, j),
+                (ia, sensed.nbr_dist[j, 0], sensed.nbr_dist[j, 1],
+                 BARRIER_ROBOT if ia < m else sensed.pts_obs[ia - m]),
+                (sensed.vh[j, 0], sensed.vh[j, 1]), c.P)
         else:
             vx, vy, entered = decide_as(kind, c.sid, j, sensed, c.S, s.mem)
         if not (math.isfinite(vx) and math.isfinite(vy)):

@@ -43,26 +43,34 @@ def neighbour_force(kind, dist, P):
 
 
 @njit(cache=True)
-def _away(j, i, dist, xj, yj, ox, oy, zmin, xx, xy):
-    """unit(p_ij) = unit(h_j - object i at (ox, oy)), robot j at (xj, yj). For an object
-    closer than the clamp the direction is undefined: take +x̂' for the lower id and -x̂' for
-    the higher, so that twins separate."""
+def _away(j, i, dist, hj, obj, zmin, x_axis):
+    """unit(p_ij) = unit(h_j - object i at ``obj`` = (ox, oy)), robot j at ``hj`` = (xj, yj).
+    For an object closer than the clamp the direction is undefined: take +x̂' (``x_axis`` =
+    (x̂'x, x̂'y)) for the lower id and -x̂' for the higher, so that twins separate."""
+    xj, yj = hj
+    ox, oy = obj
+    xx, xy = x_axis
     if dist < zmin:
         return (xx, xy) if j < i else (-xx, -xy)
     return (xj - ox) / dist, (yj - oy) / dist
 
 
 @njit(cache=True)
-def svf_terms(j, pose, nbr, nbr_dist, pts, pts_kind, tx, ty, n_c, P):
-    """Eqs (2), (3), (4), (9) for robot j at target (tx, ty) and period counter n_c, from the
-    true positions of its two nearest objects (:func:`svf_terms_at` does the arithmetic)."""
+def svf_terms(j, pose, near, objects, target, n_c, P):
+    """Eqs (2), (3), (4), (9) for robot j at ``target`` = (tx, ty) and period counter n_c, from
+    the true positions of its two nearest objects (:func:`svf_terms_at` does the arithmetic).
+    ``near`` = (nbr, nbr_dist), the sensed two nearest objects of every robot
+    (:func:`~swarmhunt.model.sensing.sense_all`'s ``out``); ``objects`` = (pts, pts_kind),
+    the boundary points and their kinds k'."""
+    nbr, nbr_dist = near
+    pts, pts_kind = objects
     m = pose.shape[0]
     ia, ib = nbr[j, 0], nbr[j, 1]
     ax, ay = object_position(ia, pose, pts) if ia >= 0 else (0.0, 0.0)
     bx, by = object_position(ib, pose, pts) if ib >= 0 else (0.0, 0.0)
     return svf_terms_at(j, (pose[j, 0], pose[j, 1], pose[j, 2]),
                         (ia, object_kind(ia, m, pts_kind), ax, ay, nbr_dist[j, 0]),
-                        (ib, object_kind(ib, m, pts_kind), bx, by, nbr_dist[j, 1]), (tx, ty),
+                        (ib, object_kind(ib, m, pts_kind), bx, by, nbr_dist[j, 1]), target,
                         n_c, P)
 
 
@@ -108,11 +116,11 @@ def svf_terms_at(j, robot, a, b, target, n_c, P):
     nax, nay = 0.0, 0.0
     dab = math.inf
     if ia >= 0:
-        nax, nay = _away(j, ia, da, xj, yj, ax, ay, zmin, xx, xy)
+        nax, nay = _away(j, ia, da, (xj, yj), (ax, ay), zmin, (xx, xy))
         sig_a = nax * xx + nay * xy
         f_ab += neighbour_force(ka, da, P) * phi(sig_a, ztol)
     if ib >= 0:
-        nbx, nby = _away(j, ib, db, xj, yj, bx, by, zmin, xx, xy)
+        nbx, nby = _away(j, ib, db, (xj, yj), (bx, by), zmin, (xx, xy))
         sig_b = nbx * xx + nby * xy
         f_ab += neighbour_force(kb, db, P) * phi(sig_b, ztol)
         dab = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
@@ -125,22 +133,23 @@ N_TERMS = 10   # (terms_row and robot_decide spell out the 10 columns)
 
 
 @njit(cache=True)
-def robot_decide(j, fb, terms, nbr, nbr_dist, pts_obs, vhx, vhy, P):
+def robot_decide(j, fb, terms, near, pts_obs, vh, P):
     """Fig 3 and eq (14): robot j's desired velocity (v_je x, v_je y) for this period.
 
-    ``terms`` is robot j's row of :func:`svf_terms` results; ``pts_obs`` maps boundary points
-    to their obstacle. Updates robot j's row of ``fb`` (mode, side, counter, latch, barrier;
-    the side is chosen anew per episode, per barrier or per entry as ``following_side_memory``
-    says) and returns (vx, vy, entered), ``entered`` = 1 when
-    following starts this period. (vhx, vhy) is the perceived prey velocity v_h of eq (14).
-    The arithmetic is :func:`robot_decide_at`'s.
+    ``terms`` is robot j's row of :func:`svf_terms` results; ``near`` = (nbr, nbr_dist) the
+    sensed two nearest objects; ``pts_obs`` maps boundary points to their obstacle. Updates
+    robot j's row of ``fb`` (mode, side, counter, latch, barrier; the side is chosen anew per
+    episode, per barrier or per entry as ``following_side_memory`` says) and returns (vx, vy,
+    entered), ``entered`` = 1 when following starts this period. ``vh`` = (vhx, vhy) is the
+    perceived prey velocity v_h of eq (14). The arithmetic is :func:`robot_decide_at`'s.
     """
+    nbr, nbr_dist = near
     m = nbr.shape[0]
     ia = nbr[j, 0]
     barrier = BARRIER_ROBOT if ia < m else pts_obs[ia - m]
     t = (terms[0], terms[1], terms[2], terms[3], terms[4], terms[5], terms[6], terms[7],
          terms[8], terms[9])               # a tuple, as the engine passes: one compilation
-    return robot_decide_at(j, fb, t, ia, nbr_dist[j, 0], nbr_dist[j, 1], barrier, vhx, vhy, P)
+    return robot_decide_at(j, fb, t, (ia, nbr_dist[j, 0], nbr_dist[j, 1], barrier), vh, P)
 
 
 @njit(cache=True)
@@ -152,12 +161,15 @@ def terms_row(terms, j):
 
 
 @njit(cache=True)
-def robot_decide_at(j, fb, terms, ia, da, db, barrier, vhx, vhy, P):
-    """:func:`robot_decide` (Fig 3, eq 14) given robot j's terms row (a tuple or array), its
-    nearest object's id ia (-1 none), the distances da, db (L) to its two nearest objects, and
-    the barrier id of the nearest (BARRIER_ROBOT for a robot, else its obstacle's index).
+def robot_decide_at(j, fb, terms, nearest, vh, P):
+    """:func:`robot_decide` (Fig 3, eq 14) given robot j's terms row (a tuple or array) and
+    ``nearest`` = (ia, da, db, barrier): its nearest object's id ia (-1 none), the distances
+    da, db (L) to its two nearest objects, and the barrier id of the nearest (BARRIER_ROBOT
+    for a robot, else its obstacle's index); ``vh`` = (vhx, vhy) the perceived prey velocity.
     Scalars rather than the sensing arrays: an array argument costs two atomic
     reference-count updates per call, and this runs once per robot and period."""
+    ia, da, db, barrier = nearest
+    vhx, vhy = vh
     yx, yy, f_t, f_ab = terms[T_YX], terms[T_YY], terms[T_FT], terms[T_FAB]
     nax, nay, dab = terms[T_NAX], terms[T_NAY], terms[T_DAB]
     f_dis = P[P_FOLLOWING_DISTANCE]

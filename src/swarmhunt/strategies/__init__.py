@@ -46,9 +46,9 @@ class Entry:
     where: str = "swarmhunt (built-in)"
     module: object = None
     # optional: the same decision from robot j's own terms row and its nearest objects as
-    # scalars, decide_scalar(j, fb, terms, ia, da, db, barrier, vhx, vhy, P) -> (vx, vy,
-    # entered); the loop then passes no bundle per robot (svf: measured ~25% of a paper-sim1
-    # period, docs/performance.md)
+    # scalars, decide_scalar(j, fb, terms, nearest, vh, P) -> (vx, vy, entered) with
+    # nearest = (ia, da, db, barrier) and vh = (vhx, vhy); the loop then passes no bundle per
+    # robot (svf: measured ~25% of a paper-sim1 period, docs/performance.md)
     digest: str = ""
     scalar: object = None
 

@@ -120,28 +120,28 @@ def _has_scalar(kind, sid):
     return lambda kind, sid: sid in ids
 
 
-def scalar_as(kind, sid, j, fb, terms, ia, da, db, barrier, vhx, vhy, P):
+def scalar_as(kind, sid, j, fb, terms, nearest, vh, P):
     """For compiled code: the scalar path of the strategy (literal ``kind``, or ``sid`` when
-    MIXED), for robot j's terms row (a tuple), its nearest object ia (-1 none), the distances
-    da, db (L), the nearest object's barrier id, the perceived target velocity; only called
-    where :func:`has_scalar` is true."""
+    MIXED), for robot j's terms row (a tuple), ``nearest`` = (ia, da, db, barrier): its
+    nearest object ia (-1 none), the distances da, db (L), the nearest object's barrier id,
+    and ``vh`` = (vhx, vhy) the perceived target velocity; only called where
+    :func:`has_scalar` is true."""
     raise NotImplementedError("scalar_as is called from compiled code only")
 
 
 @overload(scalar_as, prefer_literal=True)
-def _scalar_as(kind, sid, j, fb, terms, ia, da, db, barrier, vhx, vhy, P):
+def _scalar_as(kind, sid, j, fb, terms, nearest, vh, P):
     k = kind.literal_value if isinstance(kind, types.IntegerLiteral) else MIXED
     tab = _scalars()
     if k in tab:
         one = tab[k]
-        return lambda kind, sid, j, fb, terms, ia, da, db, barrier, vhx, vhy, P: one(
-            j, fb, terms, ia, da, db, barrier, vhx, vhy, P)
+        return lambda kind, sid, j, fb, terms, nearest, vh, P: one(j, fb, terms, nearest, vh, P)
     default = tab[get(DEFAULT).sid]
-    lines = ["def chain(kind, sid, j, fb, terms, ia, da, db, barrier, vhx, vhy, P):"]
+    lines = ["def chain(kind, sid, j, fb, terms, nearest, vh, P):"]
     for sid_ in tab:
         lines += [f"    if sid == {sid_}:",
-                  f"        return s{sid_}(j, fb, terms, ia, da, db, barrier, vhx, vhy, P)"]
-    lines.append("    return s0(j, fb, terms, ia, da, db, barrier, vhx, vhy, P)")
+                  f"        return s{sid_}(j, fb, terms, nearest, vh, P)"]
+    lines.append("    return s0(j, fb, terms, nearest, vh, P)")
     scope = {f"s{i}": fn for i, fn in tab.items()}
     scope["s0"] = default
     exec(compile("\n".join(lines), "<swarmhunt.strategies.dispatch scalar chain>", "exec"),

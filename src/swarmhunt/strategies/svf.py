@@ -23,8 +23,9 @@ def decide(j, s, S, mem):
     scalar form :func:`~swarmhunt.model.svf.robot_decide_at`, which passes no array view."""
     ia = s.nbr[j, 0]
     barrier = BARRIER_ROBOT if ia < s.pose.shape[0] else s.pts_obs[ia - s.pose.shape[0]]
-    return robot_decide_at(j, s.fb, terms_row(s.terms, j), ia, s.nbr_dist[j, 0],
-                           s.nbr_dist[j, 1], barrier, s.vh[j, 0], s.vh[j, 1], s.P)
+    return robot_decide_at(j, s.fb, terms_row(s.terms, j),
+                           (ia, s.nbr_dist[j, 0], s.nbr_dist[j, 1], barrier),
+                           (s.vh[j, 0], s.vh[j, 1]), s.P)
 
 
 # The scalar form of the same decision (the registry's ``scalar`` path: the loop calls it with
