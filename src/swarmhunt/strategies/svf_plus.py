@@ -173,9 +173,13 @@ def blocked(xj, yj, tx, ty, pts, pts_obs, obs, clear):
 
 
 @njit(cache=True)
-def _keep_off(vx, vy, xj, yj, ox, oy, d_g, zmin, v_m):
-    """(vx, vy) less its component toward the object at (ox, oy) when that is within d_g,
-    plus a push away growing linearly to v_m^H at contact: v ← v - min(0, v·n̂) n̂ + ..."""
+def _keep_off(v, hj, obj, d_g, zmin, v_m):
+    """``v`` = (vx, vy) less its component toward the object at ``obj`` = (ox, oy) when that
+    is within d_g of robot j at ``hj`` = (xj, yj), plus a push away growing linearly to v_m^H
+    at contact: v ← v - min(0, v·n̂) n̂ + ..."""
+    vx, vy = v
+    xj, yj = hj
+    ox, oy = obj
     dx, dy = xj - ox, yj - oy
     d = math.sqrt(dx * dx + dy * dy)
     if d >= d_g or d < zmin:
@@ -197,9 +201,9 @@ def keep_clear(j, vx, vy, s, d_g, zmin, v_m):
     xj, yj = pose[j, 0], pose[j, 1]
     for i in range(pose.shape[0]):
         if i != j and present(s.status, i):
-            vx, vy = _keep_off(vx, vy, xj, yj, pose[i, 0], pose[i, 1], d_g, zmin, v_m)
+            vx, vy = _keep_off((vx, vy), (xj, yj), (pose[i, 0], pose[i, 1]), d_g, zmin, v_m)
     for q in range(s.pts.shape[0]):
-        vx, vy = _keep_off(vx, vy, xj, yj, s.pts[q, 0], s.pts[q, 1], d_g, zmin, v_m)
+        vx, vy = _keep_off((vx, vy), (xj, yj), (s.pts[q, 0], s.pts[q, 1]), d_g, zmin, v_m)
     return saturate(vx, vy, v_m)
 
 
