@@ -398,8 +398,9 @@ def _lose_robots(k, status, loss_at, loss_mode, gone):
 
 
 @njit(cache=True, error_model="numpy")
-def _perceive(j, k, s, g, x, P, F, tx, ty):
-    """What robot j perceives this period under the sensing faults (world.faults): a dropped
+def _perceive(j, k, s, g, x, c, target):
+    """What robot j perceives this period under the sensing faults (world.faults, the fault
+    row ``c.F``; ``target`` = (tx, ty) the target's true position): a dropped
     period repeats what it sensed last; otherwise the target (within ``target_range``, else
     the held estimate) and its two nearest objects, each with Gaussian position noise, give
     its decision terms (:func:`model.svf.svf_terms_at`). Fills robot j's rows of the perceived
@@ -408,6 +409,8 @@ def _perceive(j, k, s, g, x, P, F, tx, ty):
     noise, p = 0 and an infinite range nothing is drawn and every value equals the true one
     bit for bit. Returns whether robot j sensed the target this period (if not, it perceives
     no target velocity v_h)."""
+    P, F = c.P, c.F
+    tx, ty = target
     pose, pts, pts_kind, frng, held = s.pose, s.pts, g.pts_kind, s.frng, s.held
     nbr, nbr_dist, pterms, pnd, pnbr, frow = x.nbr, x.nbr_dist, x.pterms, x.pnd, x.pnbr, \
         x.frows[j]
@@ -525,9 +528,10 @@ def _terms_and_test(k, s, g, x, P, tx, ty):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _record_state(rec, ri, row, s, x, c_r):
-    """State k into records row ``row``: poses, the prey, radial errors, f_ab, σ, the two
-    nearest objects and their distances."""
+def _record_state(rec, at, s, x, c_r):
+    """State k into records row ``row`` of world ``ri``'s records, ``at`` = (ri, row): poses,
+    the prey, radial errors, f_ab, σ, the two nearest objects and their distances."""
+    ri, row = at
     pose, terms = s.pose, x.terms
     for j in range(pose.shape[0]):
         rec.radial_error[ri, row, j] = terms[j, T_DIST] - c_r
@@ -569,7 +573,7 @@ def _perceive_all(k, s, g, c, x, tx, ty, faults):
                 x.pnd[j, q], x.pnbr[j, q] = x.nbr_dist[j, q], x.nbr[j, q]
         for j in range(m):
             if s.status[j] == ACTIVE:
-                if not _perceive(j, k, s, g, x, P, c.F, tx, ty):
+                if not _perceive(j, k, s, g, x, c, (tx, ty)):
                     x.vh[j, 0], x.vh[j, 1] = 0.0, 0.0
         s_nbr, s_nd, s_terms = x.pnbr, x.pnd, x.pterms
     return Sensed(k, tx, ty, vhx, vhy, s.pose, s.fb, s.status, s_nbr, s_nd, s_terms, s.pts,
@@ -723,9 +727,11 @@ def _disable_on_contact(s, x):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _record_period(rec, ri, row, s, x, mode, best, with_obs, faults):
-    """Period k into records row ``row``: the prey's mode, the exact minimum robot distance,
-    each robot's control mode and plan, clearances (with obstacles), the faults applied."""
+def _record_period(rec, at, s, x, mode, best, with_obs, faults):
+    """Period k into records row ``row`` of world ``ri``'s records, ``at`` = (ri, row): the
+    prey's mode, the exact minimum robot distance, each robot's control mode and plan,
+    clearances (with obstacles), the faults applied."""
+    ri, row = at
     rec.prey_mode[ri, row] = mode
     rec.min_robot_distance[ri, row] = best
     if with_obs:
@@ -812,7 +818,7 @@ def _periods(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on, work):
         grid = _sense(s, gg, x, lim.s_r, use_grid, grid_on, faults, any_gone)
         done, n_active = _terms_and_test(k, s, gg, x, c.P, tx, ty)
         if row >= 0:
-            _record_state(rec, ri, row, s, x, lim.c_r)
+            _record_state(rec, (ri, row), s, x, lim.c_r)
         if done and n_active > 0 and clock[CLK_CAPTURE] < 0:   # (no robot left: no capture)
             clock[CLK_CAPTURE] = k
         if k >= ctl.k_stop or (ctl.stop_on_capture and clock[CLK_CAPTURE] >= 0):
@@ -833,7 +839,7 @@ def _periods(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on, work):
         if ctl.disable_on_contact:
             _disable_on_contact(s, x)
         if row >= 0:
-            _record_period(rec, ri, row, s, x, mode, best, with_obs, faults)
+            _record_period(rec, (ri, row), s, x, mode, best, with_obs, faults)
         _move(s, x, lim, mode, c.P)
         clock[CLK_PERIOD] = k + 1
 
