@@ -212,7 +212,7 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
     """Moving obstacles' boundary points at time t (exact motion), and each obstacle's point
     nearest the prey (eq 6's obstacle terms). One frame (cos, sin) per run of an obstacle's
     points: the same numbers as ``body_to_world`` point by point."""
-    verts, part_start, part_closed, obs_part_start, motion = geo
+    motion = geo[4]
     last, fx, fy, c, s = -1, 0.0, 0.0, 1.0, 0.0
     for i in range(pts.shape[0]):
         o = pts_obs[i]
@@ -223,8 +223,7 @@ def _obstacles_at(t, pts, pts_body, pts_obs, geo, prey, obs_near):
             bx, by = pts_body[i, 0], pts_body[i, 1]
             pts[i, 0], pts[i, 1] = fx + c * bx - s * by, fy + s * bx + c * by
     for o in range(obs_near.shape[0]):
-        d, qx, qy = obstacle_distance(prey[PREY_X], prey[PREY_Y], o, verts, part_start,
-                                      part_closed, obs_part_start, motion, t)
+        d, qx, qy = obstacle_distance(prey[PREY_X], prey[PREY_Y], o, geo, t)
         obs_near[o, 0], obs_near[o, 1] = qx, qy
 
 
@@ -399,8 +398,9 @@ def _lose_robots(k, status, loss_at, loss_mode, gone):
 
 
 @njit(cache=True, error_model="numpy")
-def _perceive(j, k, s, g, x, P, F, tx, ty):
-    """What robot j perceives this period under the sensing faults (world.faults): a dropped
+def _perceive(j, k, s, g, x, c, target):
+    """What robot j perceives this period under the sensing faults (world.faults, the fault
+    row ``c.F``; ``target`` = (tx, ty) the target's true position): a dropped
     period repeats what it sensed last; otherwise the target (within ``target_range``, else
     the held estimate) and its two nearest objects, each with Gaussian position noise, give
     its decision terms (:func:`model.svf.svf_terms_at`). Fills robot j's rows of the perceived
@@ -409,6 +409,8 @@ def _perceive(j, k, s, g, x, P, F, tx, ty):
     noise, p = 0 and an infinite range nothing is drawn and every value equals the true one
     bit for bit. Returns whether robot j sensed the target this period (if not, it perceives
     no target velocity v_h)."""
+    P, F = c.P, c.F
+    tx, ty = target
     pose, pts, pts_kind, frng, held = s.pose, s.pts, g.pts_kind, s.frng, s.held
     nbr, nbr_dist, pterms, pnd, pnbr, frow = x.nbr, x.nbr_dist, x.pterms, x.pnd, x.pnbr, \
         x.frows[j]
@@ -512,7 +514,7 @@ def _terms_and_test(k, s, g, x, P, tx, ty):
     done = True
     n_active = 0                             # robots taking part in the termination test
     for j in range(pose.shape[0]):
-        t = svf_terms(j, pose, nbr, nbr_dist, s.pts, g.pts_kind, tx, ty, k, P)
+        t = svf_terms(j, pose, (nbr, nbr_dist), (s.pts, g.pts_kind), (tx, ty), k, P)
         for c in range(N_TERMS):
             terms[j, c] = t[c]
         if s.status[j] == ACTIVE:            # inert robots take no part in the test
@@ -526,9 +528,10 @@ def _terms_and_test(k, s, g, x, P, tx, ty):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _record_state(rec, ri, row, s, x, c_r):
-    """State k into records row ``row``: poses, the prey, radial errors, f_ab, σ, the two
-    nearest objects and their distances."""
+def _record_state(rec, at, s, x, c_r):
+    """State k into records row ``row`` of world ``ri``'s records, ``at`` = (ri, row): poses,
+    the prey, radial errors, f_ab, σ, the two nearest objects and their distances."""
+    ri, row = at
     pose, terms = s.pose, x.terms
     for j in range(pose.shape[0]):
         rec.radial_error[ri, row, j] = terms[j, T_DIST] - c_r
@@ -570,7 +573,7 @@ def _perceive_all(k, s, g, c, x, tx, ty, faults):
                 x.pnd[j, q], x.pnbr[j, q] = x.nbr_dist[j, q], x.nbr[j, q]
         for j in range(m):
             if s.status[j] == ACTIVE:
-                if not _perceive(j, k, s, g, x, P, c.F, tx, ty):
+                if not _perceive(j, k, s, g, x, c, (tx, ty)):
                     x.vh[j, 0], x.vh[j, 1] = 0.0, 0.0
         s_nbr, s_nd, s_terms = x.pnbr, x.pnd, x.pterms
     return Sensed(k, tx, ty, vhx, vhy, s.pose, s.fb, s.status, s_nbr, s_nd, s_terms, s.pts,
@@ -595,16 +598,17 @@ def _decide_and_plan(kind, sensed, s, c, x, lim, faults):
         if has_scalar(kind, c.sid):       # the registry's scalar path: no bundle per robot
             ia = sensed.nbr[j, 0]
             vx, vy, entered = scalar_as(
-                kind, c.sid, j, s.fb, terms_row(sensed.terms, j), ia, sensed.nbr_dist[j, 0],
-                sensed.nbr_dist[j, 1], BARRIER_ROBOT if ia < m else sensed.pts_obs[ia - m],
-                sensed.vh[j, 0], sensed.vh[j, 1], c.P)
+                kind, c.sid, j, s.fb, terms_row(sensed.terms, j),
+                (ia, sensed.nbr_dist[j, 0], sensed.nbr_dist[j, 1],
+                 BARRIER_ROBOT if ia < m else sensed.pts_obs[ia - m]),
+                (sensed.vh[j, 0], sensed.vh[j, 1]), c.P)
         else:
             vx, vy, entered = decide_as(kind, c.sid, j, sensed, c.S, s.mem)
         if not (math.isfinite(vx) and math.isfinite(vy)):
             vx, vy = 0.0, 0.0
         entries += entered
         p = plan_period(pose[j, 2], math.atan2(vy, vx), math.sqrt(vx * vx + vy * vy),
-                        lim.gamma, lim.w_m, lim.w_am, lim.v_m, lim.a_m, lim.zero_speed)
+                        lim.gamma, (lim.a_m, lim.w_m, lim.w_am), lim.v_m, lim.zero_speed)
         plan[j, 0], plan[j, 1], plan[j, 2] = p
     return entries
 
@@ -664,8 +668,8 @@ def _safety(s, g, c, x, lim, t0):
                     if i != j:
                         seen[i, 0] += sigma * _gauss(rng)
                         seen[i, 1] += sigma * _gauss(rng)
-            d = segment_limit(j, seen, math.cos(th), math.sin(th), x.present, lim.s_r,
-                              lim.radius, margin, s.pts, x.pad, want)
+            d = segment_limit(j, (seen, x.present), (math.cos(th), math.sin(th)),
+                              (s.pts, x.pad), (lim.s_r, lim.radius, margin), want)
             v = cap_cruise_speed(plan[j, 2], tau, lim.a_m, d)
         if v < plan[j, 2]:
             cuts += 1
@@ -689,7 +693,7 @@ def _clearances(s, g, x, lim, t0, mode, P):
         if s.status[j] == VANISHED:
             continue
         cl, o_min, tc, o_hit = robot_obstacle_clearance(
-            pose[j, 0], pose[j, 1], pose[j, 2], plan[j], t0, lim.gamma, lim.radius, geo,
+            (pose[j, 0], pose[j, 1], pose[j, 2], plan[j]), t0, lim.gamma, lim.radius, geo,
             g.obs_bound, kin)
         x.clear[j] = cl
         if cl < minima[MIN_ROBOT_OBSTACLE]:
@@ -723,9 +727,11 @@ def _disable_on_contact(s, x):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _record_period(rec, ri, row, s, x, mode, best, with_obs, faults):
-    """Period k into records row ``row``: the prey's mode, the exact minimum robot distance,
-    each robot's control mode and plan, clearances (with obstacles), the faults applied."""
+def _record_period(rec, at, s, x, mode, best, with_obs, faults):
+    """Period k into records row ``row`` of world ``ri``'s records, ``at`` = (ri, row): the
+    prey's mode, the exact minimum robot distance, each robot's control mode and plan,
+    clearances (with obstacles), the faults applied."""
+    ri, row = at
     rec.prey_mode[ri, row] = mode
     rec.min_robot_distance[ri, row] = best
     if with_obs:
@@ -746,10 +752,11 @@ def _record_period(rec, ri, row, s, x, mode, best, with_obs, faults):
 def _move(s, x, lim, mode, P):
     """Move every robot along its plan to the period's end (or its stop time), closed form
     (eqs 12-13), and the prey (eq 7)."""
-    pose, plan = s.pose, x.plan
+    pose, plan, kin = s.pose, x.plan, (lim.a_m, lim.w_m, lim.w_am)
     for j in range(pose.shape[0]):
-        px, py, th = pose_at(pose[j, 0], pose[j, 1], pose[j, 2], plan[j, 0], plan[j, 1],
-                             plan[j, 2], lim.a_m, lim.w_m, lim.w_am, min(lim.gamma, plan[j, 3]))
+        px, py, th = pose_at((pose[j, 0], pose[j, 1], pose[j, 2]),
+                             (plan[j, 0], plan[j, 1], plan[j, 2]), kin,
+                             min(lim.gamma, plan[j, 3]))
         pose[j, 0], pose[j, 1], pose[j, 2] = px, py, dagl(th)
     prey_move(s.prey, mode, lim.gamma, P)
 
@@ -811,7 +818,7 @@ def _periods(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on, work):
         grid = _sense(s, gg, x, lim.s_r, use_grid, grid_on, faults, any_gone)
         done, n_active = _terms_and_test(k, s, gg, x, c.P, tx, ty)
         if row >= 0:
-            _record_state(rec, ri, row, s, x, lim.c_r)
+            _record_state(rec, (ri, row), s, x, lim.c_r)
         if done and n_active > 0 and clock[CLK_CAPTURE] < 0:   # (no robot left: no capture)
             clock[CLK_CAPTURE] = k
         if k >= ctl.k_stop or (ctl.stop_on_capture and clock[CLK_CAPTURE] >= 0):
@@ -832,7 +839,7 @@ def _periods(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on, work):
         if ctl.disable_on_contact:
             _disable_on_contact(s, x)
         if row >= 0:
-            _record_period(rec, ri, row, s, x, mode, best, with_obs, faults)
+            _record_period(rec, (ri, row), s, x, mode, best, with_obs, faults)
         _move(s, x, lim, mode, c.P)
         clock[CLK_PERIOD] = k + 1
 
