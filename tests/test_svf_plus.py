@@ -247,3 +247,22 @@ def test_dead_reckoning_carries_the_hunt_through_dropouts():
     off = simulate("paper-sim1", seed=0, strategy={"name": "svf-plus", "dead_reckoning": 0},
                    faults=drop)
     assert on.metrics["captured"] and not off.metrics["captured"]
+
+
+def test_the_guard_closes_on_no_robot_in_a_crowd():
+    # robot 0 heads for robot 1; robot 2 sits behind it, a little aside. One object after
+    # another, 2's push sends robot 0 back onto 1 (the first version's contacts in hard-m100);
+    # the projection sweeps of keep_clear leave it closing on neither.
+    from swarmhunt.strategies.svf_plus import _guard_one, guard_ranges, keep_clear
+
+    s = _sensed([(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (-1.0, 0.3, 0.0)], (0.0, 9.0))
+    d_g = guard_ranges(0.25, 0.9, 0.45, 0.19)
+    v, hj = (0.5, 0.0), (0.0, 0.0)
+    for o in ((1.0, 0.0), (-1.0, 0.3)):                   # the one-sweep form, by hand
+        v = _guard_one(v, hj, o, d_g[0], 1e-9, 0.0)
+        v = _guard_one(v, hj, o, d_g[0], 1e-9, 0.9)
+    assert v[0] > 1e-3                                   # it closes on robot 1
+    vx, vy = keep_clear(0, 0.5, 0.0, s, d_g, 1e-9, 0.9)
+    for o in ((1.0, 0.0), (-1.0, 0.3)):
+        n = -np.array(o) / math.hypot(*o)
+        assert vx * n[0] + vy * n[1] >= -1e-12, (vx, vy, o)

@@ -239,12 +239,14 @@ def _guard_one(v, hj, obj, d_g, zmin, push):
 
 @njit(cache=True)
 def keep_clear(j, vx, vy, s, ranges, zmin, v_m):
-    """Mechanism 4 for robot j over every robot still there (stopped and disabled ones too:
-    they are obstacles now) and every boundary point within its range of
-    :func:`guard_ranges`: first the pushes of all of them (:func:`_guard_one`), then the closing
-    components removed, object after object, in up to ``GUARD_SWEEPS`` sweeps (cyclic
-    projections onto the half-planes v·n̂_o ≥ 0, which converge to a velocity closing on
-    none of them), then saturated at v_m^H."""
+    """Mechanism 4 for robot j, with the ranges of :func:`guard_ranges`. Sweep 0, over every
+    robot still there (stopped and disabled ones too: they are obstacles now) and every
+    static boundary point in range, one after another: the closing component toward it
+    removed and a push away added (:func:`_guard_one`). In a crowd a later push can close on
+    an earlier object, so up to ``GUARD_SWEEPS`` more sweeps only remove closing components
+    (cyclic projections onto the half-planes v·n̂_o ≥ 0) until none is left. Moving boundary
+    points come last, each with its push: a robot must back away from a boundary that moves
+    in on it, even if that closes on something else. Then saturated at v_m^H."""
     pose = s.pose
     hj = (pose[j, 0], pose[j, 1])
     d_robot, d_static, d_dynamic = ranges
@@ -253,12 +255,21 @@ def keep_clear(j, vx, vy, s, ranges, zmin, v_m):
         bx, by = vx, vy
         for i in range(pose.shape[0]):
             if i != j and present(s.status, i):
-                vx, vy = _guard_one((vx, vy), hj, (pose[i, 0], pose[i, 1]), d_robot, zmin, push)
+                o = (pose[i, 0], pose[i, 1])
+                vx, vy = _guard_one((vx, vy), hj, o, d_robot, zmin, 0.0)
+                vx, vy = _guard_one((vx, vy), hj, o, d_robot, zmin, push)
         for q in range(s.pts.shape[0]):
-            d_g = d_dynamic if s.pts_kind[q] == KIND_DYNAMIC else d_static
-            vx, vy = _guard_one((vx, vy), hj, (s.pts[q, 0], s.pts[q, 1]), d_g, zmin, push)
+            if s.pts_kind[q] != KIND_DYNAMIC:
+                o = (s.pts[q, 0], s.pts[q, 1])
+                vx, vy = _guard_one((vx, vy), hj, o, d_static, zmin, 0.0)
+                vx, vy = _guard_one((vx, vy), hj, o, d_static, zmin, push)
         if sweep > 0 and vx == bx and vy == by:
             break
+    for q in range(s.pts.shape[0]):
+        if s.pts_kind[q] == KIND_DYNAMIC:
+            o = (s.pts[q, 0], s.pts[q, 1])
+            vx, vy = _guard_one((vx, vy), hj, o, d_dynamic, zmin, 0.0)
+            vx, vy = _guard_one((vx, vy), hj, o, d_dynamic, zmin, v_m)
     return saturate(vx, vy, v_m)
 
 
