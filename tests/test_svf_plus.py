@@ -266,3 +266,19 @@ def test_the_guard_closes_on_no_robot_in_a_crowd():
     for o in ((1.0, 0.0), (-1.0, 0.3)):
         n = -np.array(o) / math.hypot(*o)
         assert vx * n[0] + vy * n[1] >= -1e-12, (vx, vy, o)
+
+
+def test_a_follower_keeps_to_the_middle_of_a_narrow_gap():
+    # hard-narrow's 2.5 L gap: tilting toward d_f = 1.5 L from either wall pushed the robot
+    # from wall to wall, and it stalled in the gap (seed 17 of the first measurement)
+    from swarmhunt.strategies.svf_plus import across
+
+    pts = np.array([[-4.75, y] for y in np.arange(0.0, 1.6, 0.25)]
+                   + [[-2.25, y] for y in np.arange(0.0, 1.6, 0.25)])
+    obs = np.array([0] * 7 + [1] * 7)
+    # robot in the gap at x = -3.4, following the right wall (n̂ points left, to the far wall)
+    assert across(-3.4, 0.75, -1.0, 0.0, pts, (obs, 1), 3.0) == pytest.approx(1.35)
+    # the followed obstacle's own points never count, and nothing beyond reach
+    assert across(-3.4, 0.75, -1.0, 0.0, pts, (obs, 0), 3.0) == 3.0
+    r = simulate("hard-narrow", seed=17, strategy="svf-plus", periods=400)
+    assert r.metrics["captured"] and r.metrics["robot_collisions"] == 0

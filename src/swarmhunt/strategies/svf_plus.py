@@ -190,6 +190,23 @@ def blocked(xj, yj, tx, ty, pts, pts_obs, obs, clear):
 
 
 @njit(cache=True)
+def across(xj, yj, nx, ny, pts, other, reach):
+    """Mechanism 3: the distance from the robot at (xj, yj) to the nearest boundary point of
+    another obstacle than ``other = (pts_obs, the followed one)`` on the far side of it from
+    the followed wall (n̂ = (nx, ny) points away from the wall: the points with
+    (p - h_j)·n̂ > 0), capped at ``reach``: the other side of a gap between two obstacles."""
+    pts_obs, own = other
+    best = reach
+    for q in range(pts.shape[0]):
+        if pts_obs[q] == own:
+            continue
+        dx, dy = pts[q, 0] - xj, pts[q, 1] - yj
+        if dx * nx + dy * ny > 0.0:
+            best = min(best, math.sqrt(dx * dx + dy * dy))
+    return best
+
+
+@njit(cache=True)
 def dead_reckon(j, tx, ty, vhx, vhy, k, gamma, mem):
     """Mechanism 5: (t_1 estimate, v_h) for robot j. A period whose reading equals the last one
     exactly, with no v_h (a sensing dropout or the target out of range: the engine then
@@ -344,7 +361,11 @@ def decide(j, s, S, mem):
                     mem[j, M_SIDE] = -1.0 if (-ny * vx + nx * vy) < 0.0 else 1.0
                     mem[j, M_OBS] = obs
             if mem[j, M_FOLLOW] != 0.0:
-                vx, vy = following_velocity(nx, ny, mem[j, M_SIDE], d_o, d_f, v_m,
+                # in a gap between two obstacles narrower than 2 d_f, keep to its middle
+                # (else the tilt toward d_f pushes from wall to wall: the robot stalls)
+                d_keep = min(d_f, 0.5 * (d_o + across(xj, yj, nx, ny, s.pts,
+                                                      (s.pts_obs, s.pts_obs[q]), 2.0 * d_f)))
+                vx, vy = following_velocity(nx, ny, mem[j, M_SIDE], d_o, d_keep, v_m,
                                             P[P_FOLLOWING_TILT_GAIN],
                                             P[P_FOLLOWING_MAX_TILT])
             elif d_o < 0.5 * d_f and inward > 0.0:
