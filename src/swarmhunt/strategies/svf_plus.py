@@ -27,7 +27,9 @@ and the five mechanisms change it so:
    (model.barriers.following_velocity, Sec 4.6's 45° tilt) on a side chosen once per
    obstacle (the side the free velocity leans to) and kept; it leaves when the free
    velocity points away from the boundary and the segment to the target passes no point of
-   the followed obstacle closer than d_f / 2 (tangent-bug's "goal visible" leave rule). Within
+   the followed obstacle closer than d_f / 2 (tangent-bug's "goal visible" leave rule). In a
+   gap between two obstacles narrower than 2 d_f it keeps to the gap's middle
+   (:func:`across`) instead of d_f from the followed wall. Within
    d_f / 2 of a boundary the inward component of the free velocity is removed. Off: no
    following at all (eq 9's obstacle repulsion only).
    Robots are never barriers here (SVF's Fig 3 treats a close pair of robots as one, which
