@@ -28,7 +28,9 @@ from ..model.prey import (
     N_PREY, PREY_HEADING, PREY_PREV_X, PREY_PREV_Y, PREY_SPEED, PREY_WANDER, PREY_X,
     PREY_Y, next_uniform, prey_advance, prey_decide, prey_move,
 )
-from ..model.sensing import object_kind, object_position, robots_near, sense_all, uses_grid
+from ..model.sensing import (
+    build_grid, object_kind, object_position, robots_near, sense_all, uses_grid,
+)
 from ..model.status import ACTIVE, DISABLED, STOPPED, VANISHED, control_mode
 from ..model.svf import (
     N_TERMS, T_DIST, T_FAB, T_SIGA, T_SIGB, svf_terms, svf_terms_at, terms_row,
@@ -251,7 +253,7 @@ def _geometry(g):
 
 
 @njit(cache=True, error_model="numpy")
-def _scratch(m, n_all, use_grid, faulted, guarded):
+def new_scratch(m, n_all, use_grid, faulted, guarded):
     """A world's per-period work arrays (:data:`~.state.Scratch`), allocated once per call:
     the grid's only when ``use_grid``, the perceived copies only when ``faulted``, the
     safety stage's only when ``guarded``."""
@@ -272,7 +274,7 @@ def _scratch(m, n_all, use_grid, faulted, guarded):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _borrow_scratch(x):
-    """:func:`_scratch`'s arrays as borrowed views (the caller holds ``x``)."""
+    """:func:`new_scratch`'s arrays as borrowed views (the caller holds ``x``)."""
     return Scratch(
         _borrow(x.nbr), _borrow(x.nbr_dist), _borrow(x.terms), _borrow(x.plan),
         _borrow(x.t_contact), _borrow(x.trav), _borrow(x.hcs), _borrow(x.prey_dist),
@@ -503,6 +505,16 @@ def _sense(s, g, x, s_r, use_grid, grid_on, faults, any_gone):
                          (x.gone, any_gone), grid_on)
     return sense_all(s.pose, (s.pts, g.pts_kind), s_r, grid, (x.nbr, x.nbr_dist),
                      (None, False), grid_on)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _held_grid(s, x, use_grid, grid_on):
+    """The neighbour grid of a held state (``Control.held``): its cells are built again from
+    the poses and points (O(n), the same cells as the sensing that filled the held scratch);
+    a dummy without the grid."""
+    if grid_on is not None and use_grid:
+        return build_grid(s.pose, s.pts, x.cell_start, x.items, x.cell_of, x.cell_xy)
+    return (0.0, 0.0, 1.0, 1, 1)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -783,10 +795,42 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
     m, n_all = st.pose.shape[1], st.pose.shape[1] + st.pts.shape[1]
     use_grid = grid_on is not None and uses_grid(m, n_all)
     faulted = faults is not None and ctl.faults
-    work = _scratch(m, n_all, use_grid, faulted, cfg.Q[w, Q_KIND] != SAFETY_NONE)
+    if ctl.held:
+        raise ValueError("run_world allocates its scratch: Control.held needs run_world_held")
+    work = new_scratch(m, n_all, use_grid, faulted, cfg.Q[w, Q_KIND] != SAFETY_NONE)
     if faulted:
         return _periods(w, st, g, cfg, rec, ctl, kind, obstacles, True, grid_on, work)
     return _periods(w, st, g, cfg, rec, ctl, kind, obstacles, None, grid_on, work)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def scratch_with(x, sensing):
+    """Scratch ``x`` (:func:`new_scratch`) with its sensing arrays replaced by ``sensing`` =
+    (nbr, nbr_dist, terms, gone, cell_start, items, cell_of, cell_xy), one world's rows of a
+    caller's arrays (shaped as ``x``'s), as borrowed views: what a caller that steps many
+    worlds one period at a time keeps per world for :func:`run_world_held`, while the rest of
+    the scratch, rewritten every period, is shared by all of them."""
+    nbr, nbr_dist, terms, gone, cell_start, items, cell_of, cell_xy = sensing
+    return Scratch(
+        _borrow(nbr), _borrow(nbr_dist), _borrow(terms), x.plan, x.t_contact, x.trav, x.hcs,
+        x.prey_dist, x.clear, x.prey_clear, x.tgt, x.vh, _borrow(gone), x.pterms, x.pnd,
+        x.pnbr, x.frows, _borrow(cell_start), _borrow(items), _borrow(cell_of),
+        _borrow(cell_xy), x.cand, x.present, x.pad, x.seen)
+
+
+@njit(cache=True, error_model="numpy")
+def run_world_held(w, st, g, cfg, rec, ctl, work):
+    """:func:`run_world` of the general kernel (:data:`GENERAL`) with the caller's scratch
+    ``work`` (:func:`new_scratch`, :func:`scratch_with`), which the caller keeps for world
+    ``w`` from one call to the next: with ``ctl.held`` the call's first pass takes state k's
+    obstacle points, sensing, terms and termination test as the call before left them in
+    ``work`` (a pure function of the state, which nothing but the caller's actions changed
+    in between) and starts at the prey's decision; without it the call computes them, as
+    :func:`run_world` does. Either way ``work`` ends holding the returned period's sensing.
+    Outcomes equal :func:`run_world`'s bit for bit (tests/test_env.py's digests)."""
+    if ctl.faults:
+        return _periods(w, st, g, cfg, rec, ctl, MIXED, True, True, True, work)
+    return _periods(w, st, g, cfg, rec, ctl, MIXED, True, None, True, work)
 
 
 @njit(cache=True, error_model="numpy")
@@ -803,24 +847,28 @@ def _periods(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on, work):
     with_obs = obstacles is not None and gg.obs_kind.shape[0] > 0
     use_grid = grid_on is not None and x.items.shape[0] > 0
     ri = np.int64(w) * np.int64(ctl.record)   # this world's records (a dummy row when off)
-    clock, any_gone = s.clock, False
+    clock, any_gone, held = s.clock, False, ctl.held
     while True:
         k = clock[CLK_PERIOD]
         row = k // ctl.rec_every if ctl.record and k % ctl.rec_every == 0 else -1
         t0 = k * lim.gamma                    # exact time of this period's start
         if faults is not None:
             any_gone = _lose_robots(k, s.status, c.loss_at, c.loss_mode, x.gone)
-        if with_obs:
-            _obstacles_at(t0, s.pts, gg.pts_body, gg.pts_obs,
-                          (gg.verts, gg.part_start, gg.part_closed, gg.obs_part_start,
-                           gg.motion), s.prey, s.obs_near)
         tx, ty = s.prey[PREY_X], s.prey[PREY_Y]
-        grid = _sense(s, gg, x, lim.s_r, use_grid, grid_on, faults, any_gone)
-        done, n_active = _terms_and_test(k, s, gg, x, c.P, tx, ty)
-        if row >= 0:
-            _record_state(rec, (ri, row), s, x, lim.c_r)
-        if done and n_active > 0 and clock[CLK_CAPTURE] < 0:   # (no robot left: no capture)
-            clock[CLK_CAPTURE] = k
+        if held:        # state k as the call before left it: points, sensing, terms, test
+            held = False
+            grid = _held_grid(s, x, use_grid, grid_on)
+        else:
+            if with_obs:
+                _obstacles_at(t0, s.pts, gg.pts_body, gg.pts_obs,
+                              (gg.verts, gg.part_start, gg.part_closed, gg.obs_part_start,
+                               gg.motion), s.prey, s.obs_near)
+            grid = _sense(s, gg, x, lim.s_r, use_grid, grid_on, faults, any_gone)
+            done, n_active = _terms_and_test(k, s, gg, x, c.P, tx, ty)
+            if row >= 0:
+                _record_state(rec, (ri, row), s, x, lim.c_r)
+            if done and n_active > 0 and clock[CLK_CAPTURE] < 0:  # (no robot left: no capture)
+                clock[CLK_CAPTURE] = k
         if k >= ctl.k_stop or (ctl.stop_on_capture and clock[CLK_CAPTURE] >= 0):
             return k
         mode = _prey_decide(s, gg, c.P, x.gone, any_gone)
@@ -869,10 +917,10 @@ def run_batch_serial(st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
 
 
 def control(k_stop, stop_on_capture, disable_on_contact=False, record=False, rec_every=1,
-            faults=False):
+            faults=False, held=False):
     """The :data:`~.state.Control` scalars, typed as the kernels expect them."""
     return Control(int(k_stop), bool(stop_on_capture), bool(disable_on_contact), bool(record),
-                   int(rec_every), bool(faults))
+                   int(rec_every), bool(faults), bool(held))
 
 
 def switches(sid, n_obstacles, faults, n_robots, n_objects):

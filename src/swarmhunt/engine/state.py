@@ -51,9 +51,12 @@ WorldState = namedtuple("WorldState", "pose fb status prey rng clock minima cont
 Geometry = namedtuple("Geometry", "verts part_start part_closed obs_part_start motion obs_bound "
                                   "pts_body pts_obs pts_kind obs_kind")
 Config = namedtuple("Config", "P S sid F loss_at loss_mode Q")
+# held: the scratch the caller passes holds state k's obstacle points, sensing, terms and grid
+# from the call before (the RL environment keeps them per world), so the call's first pass
+# starts at the prey's decision instead of computing them again (engine.loop.run_world_held).
 Control = namedtuple("Control", "k_stop stop_on_capture disable_on_contact record rec_every "
-                                "faults")
-# A world's per-period work arrays (engine.loop._scratch): the two nearest objects and their
+                                "faults held")
+# A world's per-period work arrays (engine.loop.new_scratch): the two nearest objects and their
 # distances, the SVF terms, the plans (turn, t_turn, v_f, t_stop), contact times, travels and
 # headings after the turn, the prey's sampled advance, clearances, each robot's perceived
 # target and its velocity, the vanished robots, the perceived copies under faults and the

@@ -20,20 +20,21 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, prange
 
-from ..engine.loop import GENERAL, run_world
+from ..engine.loop import new_scratch, run_world_held, scratch_with
 from ..engine.state import (
     C_OTHER, C_OTHER_KIND, C_ROBOT, CLK_CAPTURE, CLK_CONTACTS, CLK_PERIOD, CONTACT_OBSTACLE,
     CONTACT_ROBOT, Control,
 )
 from ..model.barriers import FB_MODE
-from ..model.status import ACTIVE, VANISHED, control_mode
+from ..safety import NONE as SAFETY_NONE, Q_KIND
+from ..model.status import ACTIVE, control_mode
 from ..model.params import (
     P_DISTANCE_CLAMP, P_GAMMA, P_HUNTING_RADIUS, P_PERCEIVE_PREY_VELOCITY, P_ROBOT_MAX_SPEED,
     P_ROBOT_SENSING_RADIUS,
 )
 from ..model.prey import PREY_PREV_X, PREY_PREV_Y, PREY_X, PREY_Y
-from ..model.sensing import object_kind, object_position, sense_all, uses_grid
-from ..model.svf import target_frame
+from ..model.sensing import object_kind, object_position, uses_grid
+from ..model.svf import N_TERMS, target_frame
 
 # --- observation layout (per agent, float32), generated from this table --------------------
 # (name, size, meaning). ``last_action`` is present only with ``last_action=True``.
@@ -84,14 +85,17 @@ R_RADIAL, R_SPACING, R_COLLISION, R_OBSTACLE, R_CAPTURE, R_TIME = range(6)
 # radial (W, m) ‖p_j1‖ - c_r · spacing (W, m) |‖p_aj‖ - ‖p_bj‖| · n_robot, n_obstacle (W, m)
 # int64 the period's contacts per robot · contacts (W, 2) int64 the period's robot-robot and
 # robot-obstacle contacts of the world (each pair once) · term, trunc (W,) bool the episode's end (capture;
-# the period limit without capture) · limit (1,) int64 the period limit · nbr, nbr_dist
-# (W, m, 2) the observation's two nearest objects · gone (W, m) int64 the robots lost by a
+# the period limit without capture) · limit (1,) int64 the period limit · then each world's
+# sensing of its current state as the engine left it (the engine's scratch rows of
+# ``engine.loop.scratch_with``, kept from one step to the next so that a step does not sense
+# the state again, and read by the observation): nbr, nbr_dist (W, m, 2) the two nearest
+# objects · terms (W, m, N_TERMS) the SVF terms · gone (W, m) int64 the robots lost by a
 # vanish fault · cell_start, items, cell_of, cell_xy (W, ...) the neighbour grid's arrays
 # (``model.sensing.sense_all``; width 0 when the worlds are too small for it).
 # The observation's width D tells whether it ends with the last action (OBS_SIZE_FULL).
 EnvBuffers = namedtuple("EnvBuffers", "actions frame last_act weights obs rew radial spacing "
-                                      "n_robot n_obstacle contacts term trunc limit nbr nbr_dist gone "
-                                      "cell_start items cell_of cell_xy")
+                                      "n_robot n_obstacle contacts term trunc limit nbr nbr_dist "
+                                      "terms gone cell_start items cell_of cell_xy")
 
 
 def new_buffers(W: int, m: int, n_all: int, obs_size: int, weights, limit: int) -> EnvBuffers:
@@ -108,7 +112,7 @@ def new_buffers(W: int, m: int, n_all: int, obs_size: int, weights, limit: int) 
         term=np.zeros(W, dtype=np.bool_), trunc=np.zeros(W, dtype=np.bool_),
         limit=np.array([limit], dtype=np.int64),
         nbr=np.zeros((W, m, 2), dtype=np.int64), nbr_dist=np.zeros((W, m, 2)),
-        gone=np.zeros((W, m), dtype=np.int64),
+        terms=np.zeros((W, m, N_TERMS)), gone=np.zeros((W, m), dtype=np.int64),
         cell_start=np.zeros((W, 4 * g_n + 17), dtype=np.int64),
         items=np.zeros((W, g_n), dtype=np.int64), cell_of=np.zeros((W, g_n), dtype=np.int64),
         cell_xy=np.zeros((W, g_n, 2)))
@@ -121,21 +125,15 @@ def _clip1(x):
 
 @njit(cache=True)
 def observe_world(w, st, g, cfg, b):
-    """Sense world w's current state (Sec 3.1: each robot's two nearest objects within s_r^H,
-    the engine's own ``sense_all``) and write every agent's observation (``OBS_FIELDS``),
-    its robot frame ŷ' (b.frame[w, j]) and the reward's radial error ‖p_j1‖ - c_r and spacing
-    |‖p_aj‖ - ‖p_bj‖| (0 when fewer than two objects are sensed, as in Fig 4's test)."""
+    """Every agent's observation (``OBS_FIELDS``) of world w's current state, its robot frame
+    ŷ' (b.frame[w, j]) and the reward's radial error ‖p_j1‖ - c_r and spacing
+    |‖p_aj‖ - ‖p_bj‖| (0 when fewer than two objects are sensed, as in Fig 4's test), from
+    the state's sensing as the engine left it in b.nbr / b.nbr_dist (Sec 3.1: each robot's
+    two nearest objects within s_r^H, robots lost by a vanish fault not sensed)."""
     pose, pts, prey, fb, P = st.pose[w], st.pts[w], st.prey[w], st.fb[w], cfg.P[w]
     m = pose.shape[0]
-    nbr, nbr_dist, gone = b.nbr[w], b.nbr_dist[w], b.gone[w]
+    nbr, nbr_dist = b.nbr[w], b.nbr_dist[w]
     s_r = P[P_ROBOT_SENSING_RADIUS]
-    any_gone = False                       # robots lost by a vanish fault are not sensed
-    for j in range(m):
-        gone[j] = 1 if st.status[w, j] == VANISHED else 0
-        any_gone = any_gone or gone[j] == 1
-    sense_all(pose, (pts, g.pts_kind), s_r,
-              (b.items.shape[1] > 0, b.cell_start[w], b.items[w], b.cell_of[w], b.cell_xy[w]),
-              (nbr, nbr_dist), (gone, any_gone))
     tx, ty = prey[PREY_X], prey[PREY_Y]
     c_r, v_m, gamma = P[P_HUNTING_RADIUS], P[P_ROBOT_MAX_SPEED], P[P_GAMMA]
     known = P[P_PERCEIVE_PREY_VELOCITY] != 0.0
@@ -232,19 +230,38 @@ def _episode_end(w, st, b):
 
 
 @njit(cache=True)
-def _control(ctl0, k_stop):
+def _control(ctl0, k_stop, held):
     return Control(k_stop, ctl0.stop_on_capture, ctl0.disable_on_contact, ctl0.record,
-                   ctl0.rec_every, ctl0.faults)
+                   ctl0.rec_every, ctl0.faults, held)
 
 
 @njit(cache=True)
-def step_world(w, st, g, cfg, rec, ctl0, b):
-    """One period of world w: actions → ``run_world`` (k → k + 1) → observations, rewards."""
+def shared_scratch(st, cfg, ctl0, b):
+    """The engine's period scratch (``engine.loop.new_scratch``) for these worlds (one
+    scenario: the same robots, points and safety stage), shared by every world a call steps
+    one after the other: what a world keeps from one step to the next lives in ``b``."""
+    m, n_all = st.pose.shape[1], st.pose.shape[1] + st.pts.shape[1]
+    guarded = cfg.Q.shape[0] > 0 and cfg.Q[0, Q_KIND] != SAFETY_NONE
+    return new_scratch(m, n_all, b.items.shape[1] > 0, ctl0.faults, guarded)
+
+
+@njit(cache=True, inline="always")
+def _held(w, b, work):
+    """``work`` with world w's kept sensing arrays (``engine.loop.scratch_with``)."""
+    return scratch_with(work, (b.nbr[w], b.nbr_dist[w], b.terms[w], b.gone[w],
+                               b.cell_start[w], b.items[w], b.cell_of[w], b.cell_xy[w]))
+
+
+@njit(cache=True)
+def step_world(w, st, g, cfg, rec, ctl0, b, work):
+    """One period of world w: actions → the engine's own period (``run_world_held``, k → k + 1,
+    from the sensing of state k it left in ``b`` at the step before) → observations, rewards.
+    ``work``: :func:`shared_scratch`."""
     write_actions(w, st, cfg, b)
     st.clock[w, CLK_CONTACTS] = 0
     k = st.clock[w, CLK_PERIOD]
     before = st.clock[w, CLK_CAPTURE] >= 0
-    run_world(w, st, g, cfg, rec, _control(ctl0, k + 1), *GENERAL)
+    run_world_held(w, st, g, cfg, rec, _control(ctl0, k + 1, True), _held(w, b, work))
     _contacts(w, st, b)
     observe_world(w, st, g, cfg, b)
     _episode_end(w, st, b)
@@ -265,11 +282,12 @@ def step_world(w, st, g, cfg, rec, ctl0, b):
 
 
 @njit(cache=True)
-def sense_world(w, st, g, cfg, rec, ctl0, b):
-    """World w's state as it is (after a reset): the engine re-senses it (obstacle points at
-    t = kΓ, Fig 4's termination test; ``run_world`` at k_stop = k moves nothing), then the
-    observations."""
-    run_world(w, st, g, cfg, rec, _control(ctl0, st.clock[w, CLK_PERIOD]), *GENERAL)
+def sense_world(w, st, g, cfg, rec, ctl0, b, work):
+    """World w's state as it is (after a reset): the engine senses it (obstacle points at
+    t = kΓ, Fig 4's termination test; ``run_world_held`` at k_stop = k moves nothing) into
+    ``b``'s kept sensing, then the observations."""
+    run_world_held(w, st, g, cfg, rec, _control(ctl0, st.clock[w, CLK_PERIOD], False),
+                   _held(w, b, work))
     observe_world(w, st, g, cfg, b)
     _episode_end(w, st, b)
 
@@ -291,8 +309,9 @@ def step_serial(st, g, cfg, rec, ctl0, b):
     action is not finite."""
     if not finite_actions(b):
         return False
+    work = shared_scratch(st, cfg, ctl0, b)
     for w in range(st.pose.shape[0]):
-        step_world(w, st, g, cfg, rec, ctl0, b)
+        step_world(w, st, g, cfg, rec, ctl0, b, work)
     return True
 
 
@@ -302,16 +321,17 @@ def step_parallel(st, g, cfg, rec, ctl0, b):
     (nothing stepped) when an action is not finite."""
     if not finite_actions(b):
         return False
-    for w in prange(st.pose.shape[0]):
-        step_world(w, st, g, cfg, rec, ctl0, b)
+    for w in prange(st.pose.shape[0]):     # a scratch per world: each thread its own
+        step_world(w, st, g, cfg, rec, ctl0, b, shared_scratch(st, cfg, ctl0, b))
     return True
 
 
 @njit(cache=True)
 def sense_some(idx, st, g, cfg, rec, ctl0, b):
     """:func:`sense_world` for the worlds listed in ``idx``, their last actions zeroed."""
+    work = shared_scratch(st, cfg, ctl0, b)
     for q in range(idx.shape[0]):
         w = idx[q]
         for j in range(b.last_act.shape[1]):
             b.last_act[w, j, 0], b.last_act[w, j, 1] = 0.0, 0.0
-        sense_world(w, st, g, cfg, rec, ctl0, b)
+        sense_world(w, st, g, cfg, rec, ctl0, b, work)
