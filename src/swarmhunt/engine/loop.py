@@ -187,13 +187,39 @@ def _borrow(typingctx, a):
         return None
 
     def codegen(context, builder, sig, args):
-        src = make_array(sig.args[0])(context, builder, value=args[0])
-        out = make_array(sig.return_type)(context, builder)
-        populate_array(out, data=src.data, shape=src.shape, strides=src.strides,
-                       itemsize=src.itemsize, meminfo=None)
-        return out._getvalue()
+        return _borrowed_array(context, builder, sig.args[0], args[0])
 
     return a(a), codegen
+
+
+def _borrowed_array(context, builder, t, value):
+    src = make_array(t)(context, builder, value=value)
+    out = make_array(t)(context, builder)
+    populate_array(out, data=src.data, shape=src.shape, strides=src.strides,
+                   itemsize=src.itemsize, meminfo=None)
+    return out._getvalue()
+
+
+@intrinsic
+def borrow_all(typingctx, bundle):
+    """``bundle`` (a tuple or namedtuple: the state, geometry, config, records or scratch
+    bundles, the RL environment's buffers) with every array in it a borrowed view, as
+    :func:`_borrow` makes one: a compiled function that passes its bundles on to many calls
+    per world (the environment's step) borrows them once, so that no call updates ~50
+    reference counts. Only for bundles the caller holds for the whole call (its arguments);
+    other members pass through unchanged."""
+    if not isinstance(bundle, types.BaseTuple):
+        return None
+
+    def codegen(context, builder, sig, args):
+        out = args[0]
+        for i, t in enumerate(sig.args[0].types):
+            if isinstance(t, types.Array):
+                view = _borrowed_array(context, builder, t, builder.extract_value(out, i))
+                out = builder.insert_value(out, view, i)
+        return out
+
+    return bundle(bundle), codegen
 
 
 @njit(cache=True)

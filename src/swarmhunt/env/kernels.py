@@ -20,7 +20,7 @@ from collections import namedtuple
 import numpy as np
 from numba import njit, prange
 
-from ..engine.loop import new_scratch, run_world_held, scratch_with
+from ..engine.loop import borrow_all, new_scratch, run_world_held, scratch_with
 from ..engine.state import (
     C_OTHER, C_OTHER_KIND, C_ROBOT, CLK_CAPTURE, CLK_CONTACTS, CLK_PERIOD, CONTACT_OBSTACLE,
     CONTACT_ROBOT, Control,
@@ -29,12 +29,12 @@ from ..model.barriers import FB_MODE
 from ..safety import NONE as SAFETY_NONE, Q_KIND
 from ..model.status import ACTIVE, control_mode
 from ..model.params import (
-    P_DISTANCE_CLAMP, P_GAMMA, P_HUNTING_RADIUS, P_PERCEIVE_PREY_VELOCITY, P_ROBOT_MAX_SPEED,
+    P_GAMMA, P_HUNTING_RADIUS, P_PERCEIVE_PREY_VELOCITY, P_ROBOT_MAX_SPEED,
     P_ROBOT_SENSING_RADIUS,
 )
 from ..model.prey import PREY_PREV_X, PREY_PREV_Y, PREY_X, PREY_Y
 from ..model.sensing import object_kind, object_position, uses_grid
-from ..model.svf import N_TERMS, target_frame
+from ..model.svf import N_TERMS, T_DIST, T_YX, T_YY
 
 # --- observation layout (per agent, float32), generated from this table --------------------
 # (name, size, meaning). ``last_action`` is present only with ``last_action=True``.
@@ -118,12 +118,12 @@ def new_buffers(W: int, m: int, n_all: int, obs_size: int, weights, limit: int) 
         cell_xy=np.zeros((W, g_n, 2)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _clip1(x):
     return min(max(x, -1.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def observe_world(w, st, g, cfg, b):
     """Every agent's observation (``OBS_FIELDS``) of world w's current state, its robot frame
     ŷ' (b.frame[w, j]) and the reward's radial error ‖p_j1‖ - c_r and spacing
@@ -132,7 +132,7 @@ def observe_world(w, st, g, cfg, b):
     two nearest objects within s_r^H, robots lost by a vanish fault not sensed)."""
     pose, pts, prey, fb, P = st.pose[w], st.pts[w], st.prey[w], st.fb[w], cfg.P[w]
     m = pose.shape[0]
-    nbr, nbr_dist = b.nbr[w], b.nbr_dist[w]
+    nbr, nbr_dist, terms = b.nbr[w], b.nbr_dist[w], b.terms[w]
     s_r = P[P_ROBOT_SENSING_RADIUS]
     tx, ty = prey[PREY_X], prey[PREY_Y]
     c_r, v_m, gamma = P[P_HUNTING_RADIUS], P[P_ROBOT_MAX_SPEED], P[P_GAMMA]
@@ -141,11 +141,10 @@ def observe_world(w, st, g, cfg, b):
     if known:        # as the engine perceives it (loop.run_world, eq 14)
         vhx = (tx - prey[PREY_PREV_X]) / gamma
         vhy = (ty - prey[PREY_PREV_Y]) / gamma
-    zmin = P[P_DISTANCE_CLAMP]
     with_last = b.obs.shape[2] == OBS_SIZE_FULL
     for j in range(m):
-        # ŷ' and ‖p_j1‖ (eq 2), as model.svf.svf_terms_at takes them
-        yx, yy, d1 = target_frame(pose[j, 0], pose[j, 1], pose[j, 2], tx, ty, zmin)
+        # ŷ' and ‖p_j1‖ (eq 2): the engine's terms of this state (model.svf.svf_terms_at)
+        yx, yy, d1 = terms[j, T_YX], terms[j, T_YY], terms[j, T_DIST]
         px, py = tx - pose[j, 0], ty - pose[j, 1]
         xx, xy = yy, -yx
         b.frame[w, j, 0], b.frame[w, j, 1] = yx, yy
@@ -180,7 +179,7 @@ def observe_world(w, st, g, cfg, b):
             o[O_LAST], o[O_LAST + 1] = b.last_act[w, j, 0], b.last_act[w, j, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def write_actions(w, st, cfg, b):
     """Agents' actions (m, 2) in [-1, 1]² (clipped), robot frame (x', y'), into world w's
     ``act`` (world frame, L/T): v = v_m^H (a_x' x̂' + a_y' ŷ'). A zero component is written as
@@ -197,7 +196,7 @@ def write_actions(w, st, cfg, b):
         st.act[w, j, 1] = -0.0 if vy == 0.0 else vy
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _contacts(w, st, b):
     """Robot-robot and robot-obstacle contact records of world w's last period, per robot and
     in all (the env empties the buffer before each period; it holds a period's worth)."""
@@ -220,7 +219,7 @@ def _contacts(w, st, b):
             b.contacts[w, 1] += 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _episode_end(w, st, b):
     """World w's terminated (capture, Fig 4's test) and truncated (the period limit reached
     without capture) flags."""
@@ -229,7 +228,7 @@ def _episode_end(w, st, b):
     b.trunc[w] = not cap and st.clock[w, CLK_PERIOD] >= b.limit[0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _control(ctl0, k_stop, held):
     return Control(k_stop, ctl0.stop_on_capture, ctl0.disable_on_contact, ctl0.record,
                    ctl0.rec_every, ctl0.faults, held)
@@ -304,14 +303,22 @@ def finite_actions(b):
 
 
 @njit(cache=True)
+def _step_all(st, g, cfg, rec, ctl0, b, work):
+    """:func:`step_world` for every world, the bundles borrowed once (``borrow_all``: the
+    caller holds them), so that the calls of each world's step update no reference count."""
+    st, g, cfg, rec = borrow_all(st), borrow_all(g), borrow_all(cfg), borrow_all(rec)
+    b, work = borrow_all(b), borrow_all(work)
+    for w in range(st.pose.shape[0]):
+        step_world(w, st, g, cfg, rec, ctl0, b, work)
+
+
+@njit(cache=True)
 def step_serial(st, g, cfg, rec, ctl0, b):
     """:func:`step_world` for every world, on one core; False (nothing stepped) when an
     action is not finite."""
     if not finite_actions(b):
         return False
-    work = shared_scratch(st, cfg, ctl0, b)
-    for w in range(st.pose.shape[0]):
-        step_world(w, st, g, cfg, rec, ctl0, b, work)
+    _step_all(st, g, cfg, rec, ctl0, b, shared_scratch(st, cfg, ctl0, b))
     return True
 
 
