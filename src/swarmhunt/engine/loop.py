@@ -844,7 +844,7 @@ def scratch_with(x, sensing):
         _borrow(cell_xy), x.cand, x.present, x.pad, x.seen)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def run_world_held(w, st, g, cfg, rec, ctl, work):
     """:func:`run_world` of the general kernel (:data:`GENERAL`) with the caller's scratch
     ``work`` (:func:`new_scratch`, :func:`scratch_with`), which the caller keeps for world

@@ -251,7 +251,7 @@ def _held(w, b, work):
                                b.cell_start[w], b.items[w], b.cell_of[w], b.cell_xy[w]))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def step_world(w, st, g, cfg, rec, ctl0, b, work):
     """One period of world w: actions → the engine's own period (``run_world_held``, k → k + 1,
     from the sensing of state k it left in ``b`` at the step before) → observations, rewards.

@@ -150,7 +150,8 @@ class HuntWorlds:
         self.radial, self.spacing, self.n_robot, self.n_obstacle = (
             b.radial, b.spacing, b.n_robot, b.n_obstacle)
         self._args = (self.state, self.geometry, self.config, EMPTY_RECORD, self.ctl, b)
-        self._step = None    # the kernel's compiled entry point, once known (_entry)
+        self._step = None    # the kernels' compiled entry points, once known (_entry)
+        self._sense_entry = None
         self.seeds = np.zeros(W, dtype=np.int64)
 
     # --- reset ----------------------------------------------------------------------------
@@ -160,7 +161,7 @@ class HuntWorlds:
         exactly the state (and, with faults, the fault config) ``make_world(scenario, seed)``
         builds, then sensed. Without faults the state is copied from one template world and
         only the seed's streams are drawn (fast); with faults each world is built anew."""
-        idx = np.asarray(idx, dtype=np.int64)
+        idx = np.ascontiguousarray(idx, dtype=np.int64)
         seeds = [check_seed(s) for s in seeds]
         st, tmpl = self.state, self.template.state
         if self.faults:                   # the loss draw and fault streams come from the seed
@@ -187,7 +188,12 @@ class HuntWorlds:
         self._sense(idx)
 
     def _sense(self, idx) -> None:
-        K.sense_some(idx, *self._args)
+        args = (idx, *self._args)
+        if self._sense_entry is None:
+            K.sense_some(*args)
+            self._sense_entry = _entry(K.sense_some, args)
+        else:
+            self._sense_entry(*args)
 
     # --- step -----------------------------------------------------------------------------
     def step(self, actions) -> None:
