@@ -20,7 +20,7 @@ from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
 from swarmhunt import load_scenario, simulate  # noqa: E402
 from swarmhunt.engine.run import make_world  # noqa: E402
-from swarmhunt.engine.state import CLK_CONTACTS, WorldState  # noqa: E402
+from swarmhunt.engine.state import CLK_CONTACTS, MIN_ROBOT_ROBOT, WorldState  # noqa: E402
 from swarmhunt.env import (  # noqa: E402
     OBS_FIELDS, OBS_OFFSET, BatchHuntEnv, gym_env, parallel_env,
 )
@@ -97,6 +97,8 @@ def _svf_through_env(scenario, periods):
     np.testing.assert_array_equal(np.concatenate(contacts), run.contacts)
     assert k == run.metrics["periods"]
     assert all(term.values()) == run.metrics["captured"]
+    # the exact minimum robot distance over the episode (the robot-pair search, grid or not)
+    assert float(w.state.minima[0, MIN_ROBOT_ROBOT]) == run.metrics["min_robot_distance"]
     return run
 
 
@@ -120,6 +122,33 @@ def test_svf_policy_reproduces_simulate_with_contacts(on_collision):
     run = _svf_through_env(sc, 300)
     assert len(run.contacts) > 0
     assert (run.metrics["disabled_robots"] > 0) == (on_collision == "disable")
+
+
+def test_svf_policy_reproduces_simulate_with_the_grid():
+    """A world large enough for the neighbour grid (hard-clutter: 12 robots, 375 objects):
+    the env's step starts each period from the sensing the step before left (the grid's cells
+    built again from the held state), and every state equals simulate's."""
+    from swarmhunt.engine.run import make_world
+    from swarmhunt.model.sensing import uses_grid
+
+    sc = load_scenario("hard-clutter")
+    w = make_world(sc, sc.seed)
+    assert uses_grid(len(sc.robots), len(sc.robots) + len(w.geometry.pts_body))
+    _svf_through_env(sc, 150)
+
+
+def test_run_world_refuses_a_held_control():
+    """``Control.held`` says the scratch holds the state's sensing from the call before:
+    only run_world_held, whose caller keeps that scratch, may be given it; run_world
+    allocates a fresh scratch, so it refuses (instead of deciding on garbage)."""
+    from swarmhunt.engine.loop import EMPTY_RECORD, call_kernel, control, run_batch_serial
+    from swarmhunt.engine.loop import world_switches
+
+    w = make_world(load_scenario("paper-sim1"), 0)
+    with pytest.raises(ValueError, match="Control.held needs run_world_held"):
+        call_kernel(run_batch_serial, w.state, w.geometry, w.config, EMPTY_RECORD,
+                    control(5, False, held=True), *world_switches(w, False))
+    assert w.state.clock[0, 0] == 0                 # nothing ran
 
 
 def test_svf_policy_reproduces_simulate_with_faults():
