@@ -137,6 +137,34 @@ def test_svf_policy_reproduces_simulate_with_the_grid():
     _svf_through_env(sc, 150)
 
 
+def test_parallel_batch_equals_the_serial_one():
+    """``BatchHuntEnv(parallel=True)`` (prange over worlds, a scratch per world) gives the
+    serial step's outputs bit for bit: with the safety stage (its scratch arrays), faults (a
+    vanish loss, sensing noise) and autoreset. (An inlined prange body once made them
+    differ.)"""
+    faults = [{"kind": "robot_loss", "robots": [0, 3], "period": 5, "mode": "vanish"},
+              {"kind": "sensor_noise", "sigma_target": 0.2, "sigma_neighbour": 0.1}]
+    for sc, action in ((load_scenario("paper-sim1").with_changes(safety={"kind": "bvc"}),
+                        "residual"),
+                       (load_scenario("paper-sim1").with_changes(faults=faults), "velocity")):
+        outs = []
+        for parallel in (False, True):
+            env = BatchHuntEnv(sc, num_envs=5, action=action, max_periods=20,
+                               parallel=parallel)
+            out = [env.reset(seed=3)]
+            rng = np.random.default_rng(1)
+            for k in range(45):
+                act = rng.uniform(-1.2, 1.2, (5, env.num_agents, 2))
+                if action == "residual" and k % 2 == 0:
+                    act[:] = 0.0
+                obs, rew, term, trunc, info = env.step(act)
+                out += [obs, rew, term, trunc, info["final_obs"], env.state()]
+            outs.append(out)
+        assert any(o.any() for o in outs[0][4::6])          # some episode was truncated
+        for a, b in zip(*outs):
+            np.testing.assert_array_equal(a, b)
+
+
 def test_run_world_refuses_a_held_control():
     """``Control.held`` says the scratch holds the state's sensing from the call before:
     only run_world_held, whose caller keeps that scratch, may be given it; run_world

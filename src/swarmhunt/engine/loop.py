@@ -206,17 +206,18 @@ def borrow_all(typingctx, bundle):
     bundles, the RL environment's buffers) with every array in it a borrowed view, as
     :func:`_borrow` makes one: a compiled function that passes its bundles on to many calls
     per world (the environment's step) borrows them once, so that no call updates ~50
-    reference counts. Only for bundles the caller holds for the whole call (its arguments);
-    other members pass through unchanged."""
-    if not isinstance(bundle, types.BaseTuple):
+    reference counts. Only for bundles the caller holds for the whole call (its arguments),
+    and only for bundles of arrays alone (anything else is a typing error: a member passed
+    through without its reference would be released once too often)."""
+    if not isinstance(bundle, types.BaseTuple) or \
+            not all(isinstance(t, types.Array) for t in bundle.types):
         return None
 
     def codegen(context, builder, sig, args):
         out = args[0]
         for i, t in enumerate(sig.args[0].types):
-            if isinstance(t, types.Array):
-                view = _borrowed_array(context, builder, t, builder.extract_value(out, i))
-                out = builder.insert_value(out, view, i)
+            view = _borrowed_array(context, builder, t, builder.extract_value(out, i))
+            out = builder.insert_value(out, view, i)
         return out
 
     return bundle(bundle), codegen
@@ -832,16 +833,16 @@ def run_world(w, st, g, cfg, rec, ctl, kind, obstacles, faults, grid_on):
 @njit(cache=True, error_model="numpy", inline="always")
 def scratch_with(x, sensing):
     """Scratch ``x`` (:func:`new_scratch`) with its sensing arrays replaced by ``sensing`` =
-    (nbr, nbr_dist, terms, gone, cell_start, items, cell_of, cell_xy), one world's rows of a
-    caller's arrays (shaped as ``x``'s), as borrowed views: what a caller that steps many
-    worlds one period at a time keeps per world for :func:`run_world_held`, while the rest of
-    the scratch, rewritten every period, is shared by all of them."""
-    nbr, nbr_dist, terms, gone, cell_start, items, cell_of, cell_xy = sensing
+    (nbr, nbr_dist, terms), one world's rows of a caller's arrays (shaped as ``x``'s), as
+    borrowed views: what a caller that steps many worlds one period at a time keeps per world
+    for :func:`run_world_held`, while the rest of the scratch, rewritten every period (the
+    vanished robots at each pass's start, the grid's cells by :func:`_held_grid`), is shared
+    by all of them."""
+    nbr, nbr_dist, terms = sensing
     return Scratch(
         _borrow(nbr), _borrow(nbr_dist), _borrow(terms), x.plan, x.t_contact, x.trav, x.hcs,
-        x.prey_dist, x.clear, x.prey_clear, x.tgt, x.vh, _borrow(gone), x.pterms, x.pnd,
-        x.pnbr, x.frows, _borrow(cell_start), _borrow(items), _borrow(cell_of),
-        _borrow(cell_xy), x.cand, x.present, x.pad, x.seen)
+        x.prey_dist, x.clear, x.prey_clear, x.tgt, x.vh, x.gone, x.pterms, x.pnd, x.pnbr,
+        x.frows, x.cell_start, x.items, x.cell_of, x.cell_xy, x.cand, x.present, x.pad, x.seen)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -851,9 +852,10 @@ def run_world_held(w, st, g, cfg, rec, ctl, work):
     ``w`` from one call to the next: with ``ctl.held`` the call's first pass takes state k's
     obstacle points, sensing, terms and termination test as the call before left them in
     ``work`` (a pure function of the state, which nothing but the caller's actions changed
-    in between) and starts at the prey's decision; without it the call computes them, as
-    :func:`run_world` does. Either way ``work`` ends holding the returned period's sensing.
-    Outcomes equal :func:`run_world`'s bit for bit (tests/test_env.py's digests)."""
+    in between) and starts at the prey's decision (state k's record row, when recording,
+    is the one the call before wrote: pass the same records); without it the call computes
+    them, as :func:`run_world` does. Either way ``work`` ends holding the returned period's
+    sensing. Outcomes equal :func:`run_world`'s bit for bit (tests/test_env.py's digests)."""
     if ctl.faults:
         return _periods(w, st, g, cfg, rec, ctl, MIXED, True, True, True, work)
     return _periods(w, st, g, cfg, rec, ctl, MIXED, True, None, True, work)

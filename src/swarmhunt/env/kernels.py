@@ -1,11 +1,12 @@
 """The environment's compiled parts: observations, actions, rewards and the step of many worlds.
 
 A step of world w reads top to bottom: write the agents' actions into ``WorldState.act``
-(robot frame (x', y') → world frame, × v_m^H) → run the engine's own period (``run_world``,
-the same compiled code as ``simulate``: decide, eqs 12-16 motion, contacts, prey, termination
-test) → sense the new state (Sec 3.1, ``nearest_two``) → observations and rewards. One call
-steps every world (a loop over worlds, or ``prange`` over them), so N worlds cost one
-Python round trip.
+(robot frame (x', y') → world frame, × v_m^H) → run the engine's own period
+(``engine.loop.run_world_held``, the same compiled period loop as ``simulate``: decide, eqs
+12-16 motion, contacts, prey, then the new state's obstacle points, sensing (Sec 3.1), SVF
+terms and termination test, which the world keeps in :data:`EnvBuffers` for its next step)
+→ observations (from that sensing) and rewards. One call steps every world (a loop over
+worlds, or ``prange`` over them), so N worlds cost one Python round trip.
 
 Robot frame (READING-NOTES, model.svf): ŷ' points from robot j to the target (p_j1 = t_1 - h_j),
 x̂' is ŷ' rotated by -π/2; a robot on the target takes its heading as ŷ' (``svf_terms``). A
@@ -89,19 +90,18 @@ R_RADIAL, R_SPACING, R_COLLISION, R_OBSTACLE, R_CAPTURE, R_TIME = range(6)
 # sensing of its current state as the engine left it (the engine's scratch rows of
 # ``engine.loop.scratch_with``, kept from one step to the next so that a step does not sense
 # the state again, and read by the observation): nbr, nbr_dist (W, m, 2) the two nearest
-# objects · terms (W, m, N_TERMS) the SVF terms · gone (W, m) int64 the robots lost by a
-# vanish fault · cell_start, items, cell_of, cell_xy (W, ...) the neighbour grid's arrays
-# (``model.sensing.sense_all``; width 0 when the worlds are too small for it).
-# The observation's width D tells whether it ends with the last action (OBS_SIZE_FULL).
+# objects (Sec 3.1; robots lost by a vanish fault not sensed) · terms (W, m, N_TERMS) the SVF
+# terms. The observation's width D tells whether it ends with the last action
+# (OBS_SIZE_FULL). Editing the worlds' state between steps is not supported (reset instead):
+# the kept sensing would no longer be the state's.
 EnvBuffers = namedtuple("EnvBuffers", "actions frame last_act weights obs rew radial spacing "
                                       "n_robot n_obstacle contacts term trunc limit nbr nbr_dist "
-                                      "terms gone cell_start items cell_of cell_xy")
+                                      "terms")
 
 
 def new_buffers(W: int, m: int, n_all: int, obs_size: int, weights, limit: int) -> EnvBuffers:
     """The :data:`EnvBuffers` of W worlds of m robots and n_all objects (robots + boundary
     points), zeroed."""
-    g_n = n_all if uses_grid(m, n_all) else 0
     return EnvBuffers(
         actions=np.zeros((W, m, 2)), frame=np.zeros((W, m, 2)), last_act=np.zeros((W, m, 2)),
         weights=np.asarray(weights, dtype=np.float64),
@@ -112,10 +112,7 @@ def new_buffers(W: int, m: int, n_all: int, obs_size: int, weights, limit: int) 
         term=np.zeros(W, dtype=np.bool_), trunc=np.zeros(W, dtype=np.bool_),
         limit=np.array([limit], dtype=np.int64),
         nbr=np.zeros((W, m, 2), dtype=np.int64), nbr_dist=np.zeros((W, m, 2)),
-        terms=np.zeros((W, m, N_TERMS)), gone=np.zeros((W, m), dtype=np.int64),
-        cell_start=np.zeros((W, 4 * g_n + 17), dtype=np.int64),
-        items=np.zeros((W, g_n), dtype=np.int64), cell_of=np.zeros((W, g_n), dtype=np.int64),
-        cell_xy=np.zeros((W, g_n, 2)))
+        terms=np.zeros((W, m, N_TERMS)))
 
 
 @njit(cache=True, inline="always")
@@ -235,20 +232,29 @@ def _control(ctl0, k_stop, held):
 
 
 @njit(cache=True)
-def shared_scratch(st, cfg, ctl0, b):
-    """The engine's period scratch (``engine.loop.new_scratch``) for these worlds (one
-    scenario: the same robots, points and safety stage), shared by every world a call steps
-    one after the other: what a world keeps from one step to the next lives in ``b``."""
+def scratch_shape(st, cfg, ctl0):
+    """What ``engine.loop.new_scratch`` needs for these worlds (one scenario: the same robots
+    and points): (m, n_all, use_grid, faulted, guarded), the safety stage's arrays when any
+    world uses the stage."""
     m, n_all = st.pose.shape[1], st.pose.shape[1] + st.pts.shape[1]
-    guarded = cfg.Q.shape[0] > 0 and cfg.Q[0, Q_KIND] != SAFETY_NONE
-    return new_scratch(m, n_all, b.items.shape[1] > 0, ctl0.faults, guarded)
+    guarded = False
+    for w in range(cfg.Q.shape[0]):
+        guarded = guarded or cfg.Q[w, Q_KIND] != SAFETY_NONE
+    return m, n_all, uses_grid(m, n_all), ctl0.faults, guarded
+
+
+@njit(cache=True)
+def shared_scratch(st, cfg, ctl0):
+    """The engine's period scratch for these worlds, shared by every world a call steps one
+    after the other: what a world keeps from one step to the next lives in
+    :data:`EnvBuffers`."""
+    return new_scratch(*scratch_shape(st, cfg, ctl0))
 
 
 @njit(cache=True, inline="always")
 def _held(w, b, work):
     """``work`` with world w's kept sensing arrays (``engine.loop.scratch_with``)."""
-    return scratch_with(work, (b.nbr[w], b.nbr_dist[w], b.terms[w], b.gone[w],
-                               b.cell_start[w], b.items[w], b.cell_of[w], b.cell_xy[w]))
+    return scratch_with(work, (b.nbr[w], b.nbr_dist[w], b.terms[w]))
 
 
 @njit(cache=True, inline="always")
@@ -313,12 +319,20 @@ def _step_all(st, g, cfg, rec, ctl0, b, work):
 
 
 @njit(cache=True)
+def _step_own(w, st, g, cfg, rec, ctl0, b, shape):
+    """:func:`step_world` of world w with a scratch of its own (``shape``:
+    :func:`scratch_shape`), for the parallel step: a plain call, so that the prange loop's
+    body holds no inlined code for Numba's parfor passes to move or share between threads."""
+    step_world(w, st, g, cfg, rec, ctl0, b, new_scratch(*shape))
+
+
+@njit(cache=True)
 def step_serial(st, g, cfg, rec, ctl0, b):
     """:func:`step_world` for every world, on one core; False (nothing stepped) when an
     action is not finite."""
     if not finite_actions(b):
         return False
-    _step_all(st, g, cfg, rec, ctl0, b, shared_scratch(st, cfg, ctl0, b))
+    _step_all(st, g, cfg, rec, ctl0, b, shared_scratch(st, cfg, ctl0))
     return True
 
 
@@ -328,15 +342,16 @@ def step_parallel(st, g, cfg, rec, ctl0, b):
     (nothing stepped) when an action is not finite."""
     if not finite_actions(b):
         return False
-    for w in prange(st.pose.shape[0]):     # a scratch per world: each thread its own
-        step_world(w, st, g, cfg, rec, ctl0, b, shared_scratch(st, cfg, ctl0, b))
+    shape = scratch_shape(st, cfg, ctl0)
+    for w in prange(st.pose.shape[0]):
+        _step_own(w, st, g, cfg, rec, ctl0, b, shape)
     return True
 
 
 @njit(cache=True)
 def sense_some(idx, st, g, cfg, rec, ctl0, b):
     """:func:`sense_world` for the worlds listed in ``idx``, their last actions zeroed."""
-    work = shared_scratch(st, cfg, ctl0, b)
+    work = shared_scratch(st, cfg, ctl0)
     for q in range(idx.shape[0]):
         w = idx[q]
         for j in range(b.last_act.shape[1]):
